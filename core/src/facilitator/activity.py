@@ -1,0 +1,135 @@
+"""The activity contract every plugin fulfils.
+
+An activity supplies its behavior repertoire, a simulator factory, a state extractor, the
+instructed rules a scripted demonstrator follows, the labels of the paper's Table I, and the
+perception it offers on real sensors. :func:`facilitator.testing.check_activity` checks an
+implementation against this contract.
+"""
+
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from typing import ClassVar
+
+from facilitator.features import StateExtractor
+from facilitator.models import (
+    Command,
+    Event,
+    FrozenModel,
+    Observation,
+    Repertoire,
+    WorldState,
+)
+
+
+class StepResult(FrozenModel):
+    """What one command did: the new world state, what the robot now observes, what happened."""
+
+    world: WorldState
+    observation: Observation
+    events: tuple[Event, ...] = ()
+
+    @property
+    def done(self) -> bool:
+        """True once the activity has ended."""
+        return self.world.done
+
+
+class StateLabel(FrozenModel):
+    """The columns of the paper's Table I that describe a situation (not the behavior)."""
+
+    activity_state: str
+    assistance_request: str
+    user_activity_state: str
+
+
+class TableRow(FrozenModel):
+    """A row of Table I: a situation and the behavior expected in it."""
+
+    label: StateLabel
+    expected_behavior: str
+
+
+class Simulator(ABC):
+    """The activity simulator: models of the robot, the users and the activity.
+
+    ``reset`` is deterministic for a seed: the same seed, players and options give the same
+    game, event for event, whatever commands are applied.
+    """
+
+    @abstractmethod
+    def reset(
+        self,
+        *,
+        seed: int,
+        players: int,
+        names: Sequence[str] | None = None,
+        coverage: bool = False,
+    ) -> Observation:
+        """Start a new game and return the first observation.
+
+        ``coverage`` asks for a game in which every situation the activity knows occurs.
+        """
+
+    @abstractmethod
+    def apply(self, command: Command) -> StepResult:
+        """Perform ``command`` and advance the world by one discrete step."""
+
+    @property
+    @abstractmethod
+    def world(self) -> WorldState:
+        """The current ground truth."""
+
+    @abstractmethod
+    def observe(self) -> Observation:
+        """What the robot's sensors perceive of the current world state."""
+
+
+class Activity(ABC):
+    """A group activity a robot can learn from demonstration and then facilitate."""
+
+    #: Short id used on the command line and in files, e.g. ``"bingo"``.
+    name: ClassVar[str]
+    #: Human title, e.g. ``"Bingo"``.
+    title: ClassVar[str]
+    #: One sentence for staff choosing an activity.
+    summary: ClassVar[str] = ""
+    #: The observation class the simulator and the perception hooks both produce.
+    observation_type: ClassVar[type[Observation]] = Observation
+    #: The number of players the activity is designed for.
+    default_players: ClassVar[int] = 4
+
+    @property
+    @abstractmethod
+    def version(self) -> str:
+        """Version of the plugin distribution that supplies the activity."""
+
+    @abstractmethod
+    def repertoire(self) -> Repertoire:
+        """The robot behaviors this activity uses."""
+
+    @abstractmethod
+    def simulator(self) -> Simulator:
+        """A fresh simulator; call ``reset`` on it before use."""
+
+    @abstractmethod
+    def extractor(self) -> StateExtractor:
+        """The state extractor whose features the learner splits on."""
+
+    @abstractmethod
+    def instructed(self, observation: Observation) -> Command:
+        """What a person instructed in the activity would do here (the paper's Table I).
+
+        Decides only from what the robot can observe, so a policy can match it exactly.
+        """
+
+    @abstractmethod
+    def label(self, observation: Observation) -> StateLabel:
+        """The Table I situation of ``observation``."""
+
+    @abstractmethod
+    def table_rows(self) -> tuple[TableRow, ...]:
+        """Every row of Table I, in the paper's order."""
+
+    def perception(self) -> object | None:
+        """The activity's perception hooks for real sensors, or None if it has none yet."""
+        return None

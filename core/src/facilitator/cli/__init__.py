@@ -1,0 +1,1 @@
+"""The ``facilitator`` command line. Each sub-command lives in its own module."""

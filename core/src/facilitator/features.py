@@ -1,0 +1,91 @@
+"""State extraction: an observation turned into the named values the learner splits on.
+
+An activity's extractor supplies *activity features* (one vector per observation, used to pick
+the behavior) and *user features* (one vector per user, used to pick a behavior's target).
+Unobserved values are NaN, which the decision tree handles natively.
+"""
+
+import hashlib
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from typing import Literal
+
+from facilitator.models import OCCLUDED, FrozenModel, Observation, UserObservation
+
+MISSING = math.nan
+
+
+class FeatureSpec(FrozenModel):
+    """One named feature and how to say it in words.
+
+    ``description`` completes the sentence "if …": for a flag, "the robot is at the front";
+    for a count or number, "numbers called since the last joke".
+    """
+
+    name: str
+    description: str
+    kind: Literal["flag", "count", "number"] = "flag"
+
+
+def schema_digest(specs: Sequence[FeatureSpec]) -> str:
+    """A short fingerprint of a feature schema: names and kinds, in order."""
+    text = "\n".join(f"{s.name}:{s.kind}" for s in specs)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def flag(value: bool | None) -> float:
+    """A flag as a feature value; None (unobserved) becomes missing."""
+    return MISSING if value is None else float(value)
+
+
+class StateExtractor(ABC):
+    """Turns observations into feature vectors for the learner and the policy.
+
+    Subclasses list their ``features`` and implement :meth:`extract`. The default user
+    features (request, wait rank, robot beside, observed state) suit most activities; override
+    :attr:`user_features` and :meth:`extract_user` together to change them.
+    """
+
+    features: tuple[FeatureSpec, ...]
+    #: The user activity states the activity defines, besides ``occluded``.
+    user_states: tuple[str, ...] = ()
+
+    @abstractmethod
+    def extract(self, observation: Observation) -> list[float]:
+        """Activity features of ``observation``, in the order of :attr:`features`."""
+
+    @property
+    def user_features(self) -> tuple[FeatureSpec, ...]:
+        """Features of one user, in the order :meth:`extract_user` returns them."""
+        states = tuple(
+            FeatureSpec(name=f"state_{state}", description=f"their card shows {state}")
+            for state in (*self.user_states, OCCLUDED)
+        )
+        return (
+            FeatureSpec(name="requests_help", description="the user asks for assistance"),
+            FeatureSpec(
+                name="wait_rank",
+                description="the user's place in the queue of requests (1 = waited longest)",
+                kind="count",
+            ),
+            FeatureSpec(name="robot_beside", description="the robot is beside the user"),
+            *states,
+        )
+
+    def extract_user(self, observation: Observation, user: UserObservation) -> list[float]:
+        """User features of ``user`` in ``observation``."""
+        queue = [u.id for u in observation.requests]
+        rank = queue.index(user.id) + 1 if user.id in queue else MISSING
+        states = [float(user.activity_state == s) for s in (*self.user_states, OCCLUDED)]
+        return [
+            float(user.assistance_request),
+            rank,
+            float(observation.robot.at_user == user.id),
+            *states,
+        ]
+
+    @property
+    def digest(self) -> str:
+        """Fingerprint of both feature schemas; a policy only loads against the same one."""
+        return schema_digest((*self.features, *self.user_features))

@@ -1,0 +1,41 @@
+"""The data models: behaviors, commands, world state, observations and trajectories.
+
+These import neither Textual, OpenCV nor pocketsphinx, so every part of the system (and any
+outside script) can use them cheaply.
+"""
+
+from facilitator.models.base import FrozenModel
+from facilitator.models.behaviors import Behavior, Display, Gesture, Keyframe, Repertoire
+from facilitator.models.commands import Command
+from facilitator.models.state import (
+    OCCLUDED,
+    Event,
+    Observation,
+    Point,
+    RobotState,
+    UserObservation,
+    UserState,
+    WorldState,
+)
+from facilitator.models.trajectory import Step, Trajectory, TrajectoryHeader
+
+__all__ = [
+    "OCCLUDED",
+    "Behavior",
+    "Command",
+    "Display",
+    "Event",
+    "FrozenModel",
+    "Gesture",
+    "Keyframe",
+    "Observation",
+    "Point",
+    "Repertoire",
+    "RobotState",
+    "Step",
+    "Trajectory",
+    "TrajectoryHeader",
+    "UserObservation",
+    "UserState",
+    "WorldState",
+]

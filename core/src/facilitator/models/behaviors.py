@@ -1,0 +1,100 @@
+"""The robot model: primitive behaviors b = f(θ gestures, speech, display image).
+
+A behavior is what the robot already knows how to do; an activity is taught as the right
+behavior for each activity state. Behaviors carry the phrases staff may say to ask for them,
+so a speech grammar can be built from the repertoire of any installed activity.
+"""
+
+from typing import Literal
+
+from pydantic import Field, field_validator, model_validator
+
+from facilitator.models.base import FrozenModel
+
+#: What a behavior is aimed at: nobody, or one user (who to help, where to drive).
+TargetKind = Literal["none", "user"]
+
+
+class Keyframe(FrozenModel):
+    """Joint positions θ (radians) the robot reaches at time ``t`` seconds into a gesture."""
+
+    t: float = Field(ge=0)
+    joints: dict[str, float]
+
+
+class Gesture(FrozenModel):
+    """A named motion: keyframes in time order, interpolated by the robot backend."""
+
+    name: str
+    keyframes: tuple[Keyframe, ...] = ()
+
+    @field_validator("keyframes")
+    @classmethod
+    def _in_time_order(cls, keyframes: tuple[Keyframe, ...]) -> tuple[Keyframe, ...]:
+        times = [frame.t for frame in keyframes]
+        if times != sorted(times):
+            raise ValueError(f"keyframe times must not go backwards, got {times}")
+        return keyframes
+
+
+class Display(FrozenModel):
+    """What the robot's chest screen shows during a behavior: a caption and an optional image."""
+
+    text: str
+    image: str | None = None
+
+
+class Behavior(FrozenModel):
+    """A primitive robot behavior of an activity's repertoire.
+
+    ``speech`` is a template: ``{target}`` is replaced by the target user's name and other
+    ``{fields}`` by values the simulator supplies when the behavior is performed (for example
+    the number being called).
+    """
+
+    name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
+    title: str
+    phrases: tuple[str, ...] = Field(min_length=1)
+    speech: str
+    gesture: Gesture
+    display: Display
+    target: TargetKind = "none"
+    description: str = ""
+
+    @field_validator("phrases")
+    @classmethod
+    def _phrases_are_words(cls, phrases: tuple[str, ...]) -> tuple[str, ...]:
+        for phrase in phrases:
+            if not phrase.strip() or phrase != phrase.lower().strip():
+                raise ValueError(f"phrase {phrase!r} must be lower-case words without padding")
+        return phrases
+
+
+class Repertoire(FrozenModel):
+    """The behaviors an activity can use, in the order staff see them."""
+
+    behaviors: tuple[Behavior, ...] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _unique(self) -> "Repertoire":
+        names = [b.name for b in self.behaviors]
+        dupes = sorted({n for n in names if names.count(n) > 1})
+        if dupes:
+            raise ValueError(f"behavior names must be unique, repeated: {', '.join(dupes)}")
+        phrases = [p for b in self.behaviors for p in b.phrases]
+        clash = sorted({p for p in phrases if phrases.count(p) > 1})
+        if clash:
+            raise ValueError(f"a phrase may name one behavior only, repeated: {', '.join(clash)}")
+        return self
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Behavior names in repertoire order."""
+        return tuple(b.name for b in self.behaviors)
+
+    def get(self, name: str) -> Behavior:
+        """The behavior called ``name``; ``KeyError`` naming the known ones otherwise."""
+        for behavior in self.behaviors:
+            if behavior.name == name:
+                return behavior
+        raise KeyError(f"unknown behavior {name!r}; known: {', '.join(self.names)}")

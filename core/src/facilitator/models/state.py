@@ -1,0 +1,124 @@
+"""User, robot and activity state: the world state and what the robot can observe of it.
+
+The world state is the simulator's ground truth. The observation is what the robot's sensors
+could perceive of it (a card out of view is *occluded*); the simulator and the real sensors
+produce the same observation type, so a policy learned in simulation runs on the robot.
+Activities subclass :class:`WorldState` and :class:`Observation` to add their own fields.
+"""
+
+from typing import Self
+
+from pydantic import Field, model_validator
+
+from facilitator.models.base import FrozenModel
+from facilitator.models.commands import Command
+
+#: The user activity state of a user whose state the robot cannot see.
+OCCLUDED = "occluded"
+
+
+class Point(FrozenModel):
+    """A 2-D location in the activity room, in metres; the robot's home position is (0, 0)."""
+
+    x: float
+    y: float
+
+
+class UserState(FrozenModel):
+    """A user u = {ID, s_ua, s_h, l} as the simulator knows them.
+
+    ``visible`` says whether the robot could read the user's activity state if it were beside
+    them (a card held out of the camera's view is not visible).
+    """
+
+    id: str = Field(pattern=r"^[A-Za-z0-9_-]+$")
+    name: str
+    seat: int = Field(ge=0)
+    location: Point
+    activity_state: str
+    assistance_request: bool = False
+    request_since: int | None = None
+    visible: bool = True
+
+    @model_validator(mode="after")
+    def _request_time(self) -> Self:
+        if self.assistance_request != (self.request_since is not None):
+            raise ValueError("request_since is set exactly when assistance is requested")
+        return self
+
+
+class RobotState(FrozenModel):
+    """Where the robot is and what it did last. ``at_user`` is None at its home position."""
+
+    location: Point = Point(x=0.0, y=0.0)
+    at_user: str | None = None
+    last_command: Command | None = None
+
+
+class Event(FrozenModel):
+    """Something that happened during one simulator step, in words a person can read."""
+
+    kind: str
+    text: str
+    user: str | None = None
+
+
+class WorldState(FrozenModel):
+    """Ground truth of an activity at discrete time step ``k``."""
+
+    k: int = Field(ge=0)
+    robot: RobotState
+    users: tuple[UserState, ...] = Field(min_length=1)
+    done: bool = False
+
+    def user(self, user_id: str) -> UserState:
+        """The user with id ``user_id``."""
+        for user in self.users:
+            if user.id == user_id:
+                return user
+        raise KeyError(f"no user {user_id!r}")
+
+
+class UserObservation(FrozenModel):
+    """What the robot perceives of one user; ``activity_state`` is ``occluded`` when unseen."""
+
+    id: str
+    name: str
+    seat: int
+    location: Point
+    activity_state: str
+    assistance_request: bool
+    request_since: int | None = None
+
+
+class Observation(FrozenModel):
+    """The activity state s_a = {k, s_ua of every user, s_h of every user} the robot perceives."""
+
+    k: int = Field(ge=0)
+    robot: RobotState
+    users: tuple[UserObservation, ...] = Field(min_length=1)
+    done: bool = False
+
+    def user(self, user_id: str) -> UserObservation:
+        """The observed user with id ``user_id``."""
+        for user in self.users:
+            if user.id == user_id:
+                return user
+        raise KeyError(f"no user {user_id!r}")
+
+    @property
+    def user_ids(self) -> tuple[str, ...]:
+        """Ids of the users in seat order."""
+        return tuple(u.id for u in self.users)
+
+    @property
+    def requests(self) -> tuple[UserObservation, ...]:
+        """Users asking for assistance, longest-waiting first (ties by seat)."""
+        waiting = [u for u in self.users if u.assistance_request]
+        return tuple(sorted(waiting, key=lambda u: (u.request_since or 0, u.seat)))
+
+    @property
+    def beside(self) -> UserObservation | None:
+        """The user the robot is beside, or None when it is at its home position."""
+        at = self.robot.at_user
+        return None if at is None else self.user(at)

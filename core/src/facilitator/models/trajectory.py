@@ -1,0 +1,82 @@
+"""Demonstration trajectories T = {b¹, s_a¹} → {b², s_a²} → … with their metadata.
+
+A trajectory records the raw observation of every step, not only extracted features, so an
+improved state extractor can still learn from old demonstrations.
+"""
+
+from datetime import UTC, datetime
+from typing import Literal, Self
+
+from pydantic import Field, model_validator
+
+from facilitator.models.base import FrozenModel
+from facilitator.models.commands import Command
+from facilitator.models.state import Observation
+
+TRAJECTORY_FORMAT = "facilitator.trajectory"
+TRAJECTORY_VERSION = 1
+
+
+def utc_now() -> datetime:
+    """The current time in UTC, to the second."""
+    return datetime.now(UTC).replace(microsecond=0)
+
+
+class TrajectoryHeader(FrozenModel):
+    """Who demonstrated which activity, how the game was set up, and when."""
+
+    kind: Literal["header"] = "header"
+    format: Literal["facilitator.trajectory"] = TRAJECTORY_FORMAT
+    version: Literal[1] = TRAJECTORY_VERSION
+    activity: str
+    plugin_version: str
+    demonstrator: str
+    seed: int
+    players: int = Field(ge=1)
+    coverage: bool = False
+    created: datetime = Field(default_factory=utc_now)
+
+
+class Step(FrozenModel):
+    """One demonstrated step: the observation the demonstrator saw and the command given."""
+
+    kind: Literal["step"] = "step"
+    index: int = Field(ge=0)
+    observation: Observation
+    command: Command
+
+
+class TrajectoryEnd(FrozenModel):
+    """The closing line of a finished demonstration."""
+
+    kind: Literal["end"] = "end"
+    steps: int = Field(ge=0)
+    finished: datetime = Field(default_factory=utc_now)
+
+
+class Trajectory(FrozenModel):
+    """A whole demonstration: its header and its steps in order.
+
+    ``complete`` is False for a demonstration that stopped before the activity ended (a crash,
+    or a file cut short); its steps are still valid training data.
+    """
+
+    header: TrajectoryHeader
+    steps: tuple[Step, ...] = ()
+    complete: bool = True
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Self:
+        for position, step in enumerate(self.steps):
+            if step.index != position:
+                raise ValueError(f"step at position {position} has index {step.index}")
+            seen = len(step.observation.users)
+            if seen != self.header.players:
+                raise ValueError(
+                    f"step {position} observes {seen} users, the header says "
+                    f"{self.header.players} players"
+                )
+        return self
+
+    def __len__(self) -> int:
+        return len(self.steps)

@@ -1,0 +1,132 @@
+"""The plugin host: finds installed plugins and gives typed access to what they supply.
+
+Plugins are found only through the ``facilitator`` entry-point group, the first-party ones
+exactly like a third party's. Entry points load once, lazily, on first use; a plugin that
+fails to load is reported and skipped while the others keep working. Set
+``FACILITATOR_BLOCK_PLUGINS`` to a comma-separated list of entry-point names to skip them.
+"""
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from importlib.metadata import entry_points
+
+import pluggy
+
+from facilitator import hookspecs
+from facilitator.activity import Activity
+from facilitator.errors import FacilitatorError, UnknownActivityError
+
+ENTRY_POINT_GROUP = "facilitator"
+BLOCK_ENV = "FACILITATOR_BLOCK_PLUGINS"
+
+
+@dataclass(frozen=True)
+class PluginFailure:
+    """A plugin that could not be loaded, and why."""
+
+    name: str
+    error: str
+
+
+class PluginHost:
+    """Typed wrapper over pluggy's ``PluginManager``; core code never calls hooks untyped."""
+
+    def __init__(self, *, load_entry_points: bool = True) -> None:
+        self._pm = pluggy.PluginManager(hookspecs.PROJECT)
+        self._pm.add_hookspecs(hookspecs)
+        self._load_entry_points = load_entry_points
+        self._loaded = False
+        self._failures: list[PluginFailure] = []
+        self._activities: dict[str, Activity] | None = None
+        self._backends: dict[str, Callable[[], object]] | None = None
+
+    def register(self, plugin: object, name: str | None = None) -> None:
+        """Register a plugin object directly (tests, embedding scripts)."""
+        self._pm.register(plugin, name=name)
+        self._activities = None
+        self._backends = None
+
+    def _ensure_loaded(self) -> None:
+        if self._loaded:
+            return
+        self._loaded = True
+        if not self._load_entry_points:
+            return
+        blocked = {n.strip() for n in os.environ.get(BLOCK_ENV, "").split(",") if n.strip()}
+        for ep in entry_points(group=ENTRY_POINT_GROUP):
+            if ep.name in blocked:
+                self._pm.set_blocked(ep.name)
+                continue
+            if self._pm.get_plugin(ep.name) is not None or self._pm.is_blocked(ep.name):
+                continue
+            try:
+                self._pm.register(ep.load(), name=ep.name)
+            except Exception as exc:  # a broken plugin must not stop the others
+                self._failures.append(PluginFailure(ep.name, f"{type(exc).__name__}: {exc}"))
+
+    @property
+    def failures(self) -> tuple[PluginFailure, ...]:
+        """Plugins that failed to load or to register their activities."""
+        self._ensure_loaded()
+        return tuple(self._failures)
+
+    def activities(self) -> dict[str, Activity]:
+        """Installed activities by name, in the order plugins registered them."""
+        self._ensure_loaded()
+        if self._activities is None:
+            found: dict[str, Activity] = {}
+
+            def register(activity: Activity) -> None:
+                if not isinstance(activity, Activity):
+                    raise TypeError(f"{activity!r} is not a facilitator Activity")
+                if activity.name in found:
+                    raise FacilitatorError(f"two plugins supply an activity named {activity.name!r}")
+                found[activity.name] = activity
+
+            for impl in self._pm.hook.facilitator_register_activities.get_hookimpls():
+                try:
+                    impl.function(register=register)
+                except FacilitatorError:
+                    raise
+                except Exception as exc:
+                    self._failures.append(
+                        PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}")
+                    )
+            self._activities = found
+        return dict(self._activities)
+
+    def activity(self, name: str) -> Activity:
+        """The installed activity called ``name``."""
+        activities = self.activities()
+        if name in activities:
+            return activities[name]
+        known = ", ".join(sorted(activities)) or "none"
+        raise UnknownActivityError(
+            f"unknown activity {name!r} (installed: {known}); "
+            "install its plugin or run 'facilitator activities'"
+        )
+
+    def robot_backends(self) -> dict[str, Callable[[], object]]:
+        """Robot backend factories registered by plugins, by name."""
+        self._ensure_loaded()
+        if self._backends is None:
+            found: dict[str, Callable[[], object]] = {}
+
+            def register(name: str, factory: Callable[[], object]) -> None:
+                found[name] = factory
+
+            self._pm.hook.facilitator_register_robot_backends(register=register)
+            self._backends = found
+        return dict(self._backends)
+
+
+_default_host: PluginHost | None = None
+
+
+def default_host() -> PluginHost:
+    """The process-wide host over installed plugins, created on first use."""
+    global _default_host
+    if _default_host is None:
+        _default_host = PluginHost()
+    return _default_host
