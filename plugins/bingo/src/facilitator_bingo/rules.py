@@ -131,3 +131,13 @@ def card_state(card: Card, marked: Iterable[int], called: Sequence[int] | frozen
     if missed(card, marks, calls):
         return MISSING_NUMBERS
     return CORRECTLY_MARKED
+
+
+def session_cards(seed: int, players: int) -> tuple[Card, ...]:
+    """The cards of a session: the same seed always deals the same cards.
+
+    The first cards do not depend on how many are dealt, so player 1's card is the same in a
+    four-player and an eight-player session. Printed cards and the simulator both deal here.
+    """
+    # A stream of its own, so the cards do not change when the game's event draws change.
+    return deal(np.random.default_rng([seed, 0xCA2D]), players)
