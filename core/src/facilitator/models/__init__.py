@@ -17,7 +17,7 @@ from facilitator.models.state import (
     UserState,
     WorldState,
 )
-from facilitator.models.trajectory import Step, Trajectory, TrajectoryHeader
+from facilitator.models.trajectory import Step, Trajectory, TrajectoryEnd, TrajectoryHeader, Undo
 
 __all__ = [
     "OCCLUDED",
@@ -34,7 +34,9 @@ __all__ = [
     "RobotState",
     "Step",
     "Trajectory",
+    "TrajectoryEnd",
     "TrajectoryHeader",
+    "Undo",
     "UserObservation",
     "UserState",
     "WorldState",

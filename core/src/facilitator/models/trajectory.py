@@ -7,7 +7,7 @@ improved state extractor can still learn from old demonstrations.
 from datetime import UTC, datetime
 from typing import Literal, Self
 
-from pydantic import Field, model_validator
+from pydantic import Field, SerializeAsAny, model_validator
 
 from facilitator.models.base import FrozenModel
 from facilitator.models.commands import Command
@@ -42,8 +42,16 @@ class Step(FrozenModel):
 
     kind: Literal["step"] = "step"
     index: int = Field(ge=0)
-    observation: Observation
+    # An activity's observation subclass must keep its own fields when the step is written.
+    observation: SerializeAsAny[Observation]
     command: Command
+
+
+class Undo(FrozenModel):
+    """A line saying step ``index`` was taken back; the next step reuses its index."""
+
+    kind: Literal["undo"] = "undo"
+    index: int = Field(ge=0)
 
 
 class TrajectoryEnd(FrozenModel):
