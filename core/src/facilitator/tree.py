@@ -1,0 +1,158 @@
+"""A decision tree as plain data: walked without scikit-learn, saved as JSON.
+
+Each node is an index into parallel tuples. Leaves have ``feature == -1``. A missing (NaN)
+value goes to the side ``missing_left`` names. Every leaf keeps, per class, how many
+demonstrated steps reached it, and per feature the range of values seen there, so a policy can
+say how well supported a decision is and whether an observation is new to it.
+"""
+
+import math
+from collections.abc import Sequence
+from typing import Self
+
+from pydantic import model_validator
+
+from facilitator.models import FrozenModel
+
+LEAF = -1
+
+
+class FeatureRange(FrozenModel):
+    """Values of one feature seen at a leaf: ``lo``..``hi`` (None if only missing was seen)."""
+
+    lo: float | None = None
+    hi: float | None = None
+    missing: bool = False
+
+    def covers(self, value: float) -> bool:
+        """True if ``value`` lies within what was seen here."""
+        if value != value:  # NaN: unobserved
+            return self.missing
+        return self.lo is not None and self.hi is not None and self.lo <= value <= self.hi
+
+
+class Tree(FrozenModel):
+    """A fitted decision tree over ``classes``."""
+
+    classes: tuple[str, ...]
+    feature: tuple[int, ...]
+    threshold: tuple[float, ...]
+    left: tuple[int, ...]
+    right: tuple[int, ...]
+    missing_left: tuple[bool, ...]
+    counts: tuple[tuple[int, ...], ...]
+    ranges: tuple[tuple[FeatureRange, ...] | None, ...]
+
+    @model_validator(mode="after")
+    def _shape(self) -> Self:
+        n = len(self.feature)
+        for name in ("threshold", "left", "right", "missing_left", "counts", "ranges"):
+            if len(getattr(self, name)) != n:
+                raise ValueError(f"tree has {n} nodes but {len(getattr(self, name))} {name}")
+        for node, cls_counts in enumerate(self.counts):
+            if len(cls_counts) != len(self.classes):
+                raise ValueError(
+                    f"node {node} has {len(cls_counts)} class counts for {len(self.classes)} classes"
+                )
+        return self
+
+    def leaf(self, x: Sequence[float]) -> int:
+        """The leaf ``x`` falls into."""
+        node = 0
+        feature, threshold = self.feature, self.threshold
+        left, right, missing_left = self.left, self.right, self.missing_left
+        while feature[node] != LEAF:
+            value = x[feature[node]]
+            if value != value:
+                node = left[node] if missing_left[node] else right[node]
+            elif value <= threshold[node]:
+                node = left[node]
+            else:
+                node = right[node]
+        return node
+
+    def majority(self, leaf: int) -> tuple[str, int, float]:
+        """(class, support, purity) at ``leaf``; support counts the agreeing steps."""
+        counts = self.counts[leaf]
+        best = max(range(len(counts)), key=counts.__getitem__)
+        total = sum(counts)
+        return self.classes[best], counts[best], (counts[best] / total if total else 0.0)
+
+    def is_seen(self, leaf: int, x: Sequence[float]) -> bool:
+        """True if every feature of ``x`` lies within what the leaf's steps showed."""
+        ranges = self.ranges[leaf]
+        return ranges is not None and all(r.covers(v) for r, v in zip(ranges, x, strict=True))
+
+    def paths(self) -> list[tuple[int, list[tuple[int, str, float]]]]:
+        """Every leaf with the conditions leading to it: (feature, "<=", ">" or "nan", value)."""
+        out: list[tuple[int, list[tuple[int, str, float]]]] = []
+        stack: list[tuple[int, list[tuple[int, str, float]]]] = [(0, [])]
+        while stack:
+            node, conditions = stack.pop()
+            f = self.feature[node]
+            if f == LEAF:
+                out.append((node, conditions))
+                continue
+            t = self.threshold[node]
+            low = "<=nan" if self.missing_left[node] else "<="
+            high = ">" if self.missing_left[node] else ">nan"
+            stack.append((self.right[node], [*conditions, (f, high, t)]))
+            stack.append((self.left[node], [*conditions, (f, low, t)]))
+        out.sort(key=lambda item: item[0])
+        return out
+
+
+def summarise_leaves(
+    tree_feature: Sequence[int],
+    tree_threshold: Sequence[float],
+    left: Sequence[int],
+    right: Sequence[int],
+    missing_left: Sequence[bool],
+    classes: Sequence[str],
+    rows: Sequence[Sequence[float]],
+    labels: Sequence[str],
+) -> Tree:
+    """Build a :class:`Tree` from node arrays, counting the training rows at every node."""
+    n_nodes = len(tree_feature)
+    index = {c: i for i, c in enumerate(classes)}
+    counts = [[0] * len(classes) for _ in range(n_nodes)]
+    lo: list[list[float]] = [[math.inf] * len(rows[0]) if rows else [] for _ in range(n_nodes)]
+    hi: list[list[float]] = [[-math.inf] * len(rows[0]) if rows else [] for _ in range(n_nodes)]
+    missing: list[list[bool]] = [[False] * len(rows[0]) if rows else [] for _ in range(n_nodes)]
+    bare = Tree(
+        classes=tuple(classes),
+        feature=tuple(tree_feature),
+        threshold=tuple(float(t) for t in tree_threshold),
+        left=tuple(left),
+        right=tuple(right),
+        missing_left=tuple(bool(m) for m in missing_left),
+        counts=tuple((0,) * len(classes) for _ in range(n_nodes)),
+        ranges=(None,) * n_nodes,
+    )
+    for row, label in zip(rows, labels, strict=True):
+        node = bare.leaf(row)
+        counts[node][index[label]] += 1
+        for f, value in enumerate(row):
+            if value != value:
+                missing[node][f] = True
+            else:
+                lo[node][f] = min(lo[node][f], value)
+                hi[node][f] = max(hi[node][f], value)
+    ranges = tuple(
+        None
+        if tree_feature[node] != LEAF or not sum(counts[node])
+        else tuple(
+            FeatureRange(
+                lo=None if math.isinf(lo[node][f]) else lo[node][f],
+                hi=None if math.isinf(hi[node][f]) else hi[node][f],
+                missing=missing[node][f],
+            )
+            for f in range(len(lo[node]))
+        )
+        for node in range(n_nodes)
+    )
+    # Internal nodes count everything below them, so rules can quote their support too.
+    for node in reversed(range(n_nodes)):
+        if tree_feature[node] != LEAF:
+            counts[node] = [a + b for a, b in zip(counts[left[node]], counts[right[node]], strict=True)]
+    return bare.model_copy(update={"counts": tuple(tuple(c) for c in counts), "ranges": ranges})

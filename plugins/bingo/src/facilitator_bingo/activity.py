@@ -1,0 +1,53 @@
+"""The Bingo activity: ties the repertoire, simulator, extractor and Table I together."""
+
+from typing import ClassVar
+
+from facilitator.activity import Activity, StateLabel, TableRow
+from facilitator.models import Command, Repertoire
+from facilitator_bingo import __version__, instructed
+from facilitator_bingo.behaviors import REPERTOIRE
+from facilitator_bingo.extractor import BingoExtractor
+from facilitator_bingo.simulator import BingoSimulator
+from facilitator_bingo.world import BingoObservation
+
+
+class BingoActivity(Activity):
+    """Bingo as in the paper: the robot calls numbers, helps players, jokes and celebrates."""
+
+    name: ClassVar[str] = "bingo"
+    title: ClassVar[str] = "Bingo"
+    summary: ClassVar[str] = (
+        "The robot calls numbers, helps players who press their button, tells jokes and "
+        "celebrates the winner."
+    )
+    observation_type: ClassVar[type[BingoObservation]] = BingoObservation
+    default_players: ClassVar[int] = 4
+
+    @property
+    def version(self) -> str:
+        """The facilitator-bingo distribution version."""
+        return __version__
+
+    def repertoire(self) -> Repertoire:
+        """The eleven behaviors of Table I."""
+        return REPERTOIRE
+
+    def simulator(self) -> BingoSimulator:
+        """A fresh Bingo simulator."""
+        return BingoSimulator()
+
+    def extractor(self) -> BingoExtractor:
+        """Bingo's state extractor."""
+        return BingoExtractor()
+
+    def instructed(self, observation: BingoObservation) -> Command:  # type: ignore[override]
+        """Table I's expected behavior for ``observation``."""
+        return instructed.instructed(observation)
+
+    def label(self, observation: BingoObservation) -> StateLabel:  # type: ignore[override]
+        """Table I's situation for ``observation``."""
+        return instructed.label(observation)
+
+    def table_rows(self) -> tuple[TableRow, ...]:
+        """Table I's eleven rows."""
+        return instructed.TABLE_ROWS

@@ -1,0 +1,332 @@
+"""The Bingo activity simulator: the robot at the front of a room and players at a table.
+
+Players mark the numbers the robot calls, sometimes miss one or mark one that was not called,
+press their assistance button when they think they have Bingo or want help, and sometimes hold
+their card out of the robot's view. The robot reads a card only while it is beside a player
+who asked for help and the card is in view; otherwise that player's state is *occluded*.
+"""
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from facilitator.activity import Simulator, StepResult
+from facilitator.errors import FacilitatorError
+from facilitator.models import (
+    OCCLUDED,
+    Command,
+    Event,
+    Point,
+    RobotState,
+    UserObservation,
+    UserState,
+)
+from facilitator_bingo import behaviors as b
+from facilitator_bingo import rules
+from facilitator_bingo.jokes import JOKES
+from facilitator_bingo.players import (
+    DEFAULT_NAMES,
+    HIDE,
+    MISS,
+    PRESS,
+    WRONG,
+    WRONG_PICK,
+    Habits,
+    Player,
+    new_player,
+)
+from facilitator_bingo.world import BingoObservation, BingoWorld
+
+#: A game that has not ended after this many steps is stopped: a policy is looping.
+MAX_STEPS = 1000
+FRONT = Point(x=0.0, y=0.0)
+
+# When each situation is staged in a coverage game (after this many numbers were called).
+_COVERAGE_SCHEDULE = ((3, "hide"), (7, "wrong"), (11, "miss"))
+_CAREFUL = Habits(miss=0.0, wrong=0.0, press=0.0, hide=0.0)
+
+
+def seat_location(seat: int, players: int) -> Point:
+    """Where seat ``seat`` is: players sit in a row 3 m in front of the robot, 1 m apart."""
+    return Point(x=3.0, y=round(seat - (players - 1) / 2, 2))
+
+
+class BingoSimulator(Simulator):
+    """Simulates a Bingo game; deterministic for a seed, whatever commands it is given."""
+
+    def __init__(self) -> None:
+        self._players: list[Player] = []
+
+    # --- set-up -----------------------------------------------------------------------------
+
+    def reset(
+        self,
+        *,
+        seed: int,
+        players: int,
+        names: Sequence[str] | None = None,
+        coverage: bool = False,
+    ) -> BingoObservation:
+        """Deal the session's cards and start a game with ``players`` players."""
+        if players < 1:
+            raise FacilitatorError(f"a game needs at least 1 player, got {players}")
+        if names is not None and len(names) != players:
+            raise FacilitatorError(f"{len(names)} names given for {players} players")
+        names = list(names) if names else _default_names(players)
+        self.seed = seed
+        self.coverage = coverage
+        self._cards = rules.session_cards(seed, players)
+        self._order = rules.call_order(np.random.default_rng([seed, 0xCA11]))
+        self._players = [new_player(seed, seat, name) for seat, name in enumerate(names)]
+        if coverage:
+            for index, (after, situation) in enumerate(_COVERAGE_SCHEDULE):
+                player = self._players[index % players]
+                player.habits = _CAREFUL
+                player.scheduled[after] = situation
+            for player in self._players:
+                player.habits = _CAREFUL
+        self._k = 0
+        self._robot = RobotState()
+        self._called: list[int] = []
+        self._greeted = False
+        self._since_joke = 0
+        self._jokes = 0
+        self._winner: str | None = None
+        self._farewell = False
+        self._done = False
+        return self.observe()
+
+    # --- stepping ---------------------------------------------------------------------------
+
+    def apply(self, command: Command) -> StepResult:
+        """Perform ``command`` and return the new world, observation and events."""
+        if self._done:
+            raise FacilitatorError("the game has ended; reset the simulator for a new one")
+        behavior = b.REPERTOIRE.get(command.behavior) if _known(command) else None
+        if behavior is None:
+            raise FacilitatorError(
+                f"unknown behavior {command.behavior!r}; known: {', '.join(b.REPERTOIRE.names)}"
+            )
+        target = self._target(command, behavior.target == "user")
+        self._k += 1
+        events = [self._say(command, target)]
+        events += self._perform(command.behavior, target)
+        self._robot = self._robot.model_copy(update={"last_command": command})
+        if self._k >= MAX_STEPS and not self._done:
+            self._done = True
+            events.append(Event(kind="timeout", text=f"the game was stopped after {self._k} steps"))
+        return StepResult(world=self.world, observation=self.observe(), events=tuple(events))
+
+    def _target(self, command: Command, wants_target: bool) -> Player | None:
+        if not wants_target:
+            if command.target is not None:
+                raise FacilitatorError(f"{command.behavior} takes no target, got {command.target!r}")
+            return None
+        for player in self._players:
+            if player.id == command.target:
+                return player
+        ids = ", ".join(p.id for p in self._players)
+        raise FacilitatorError(
+            f"{command.behavior} needs a target player, one of {ids}; got {command.target!r}"
+        )
+
+    def _perform(self, behavior: str, target: Player | None) -> list[Event]:
+        beside = target is not None and self._robot.at_user == target.id
+        if behavior == b.GREETING:
+            self._greeted = True
+        elif behavior == b.JOKE:
+            self._since_joke = 0
+            self._jokes += 1
+        elif behavior == b.CALL_NUMBER:
+            return self._call()
+        elif behavior == b.NAVIGATE_TO_USER and target is not None:
+            self._robot = self._robot.model_copy(
+                update={"at_user": target.id, "location": _beside(target, len(self._players))}
+            )
+        elif behavior == b.NAVIGATE_TO_FRONT:
+            self._robot = self._robot.model_copy(update={"at_user": None, "location": FRONT})
+        elif behavior == b.VALEDICTION:
+            self._farewell = True
+            self._done = True
+        elif target is not None and beside:
+            return self._help(behavior, target)
+        return []
+
+    def _help(self, behavior: str, player: Player) -> list[Event]:
+        card = self._cards[player.seat]
+        if behavior == b.MOVE_CARD_CLOSER:
+            player.visible = True
+            return [Event(kind="player", user=player.id, text=f"{player.name} moves the card closer")]
+        if behavior == b.REMOVE_MARKERS:
+            wrong = rules.wrong_marks(card, player.marked, self._called)
+            player.marked -= wrong
+            return [_player_event(player, f"removes markers from {_numbers(wrong)}")]
+        if behavior == b.MARK_NUMBERS:
+            missed = rules.missed(card, player.marked, self._called)
+            player.marked |= missed
+            return [_player_event(player, f"marks {_numbers(missed)}")]
+        if behavior == b.ENCOURAGE:
+            player.request_since = None
+            return [_player_event(player, "smiles and carries on")]
+        if behavior == b.CELEBRATE and rules.card_state(card, player.marked, self._called) == rules.BINGO:
+            player.request_since = None
+            self._winner = player.id
+            return [Event(kind="win", user=player.id, text=f"{player.name} wins the game")]
+        return []
+
+    def _call(self) -> list[Event]:
+        if self._winner is not None or len(self._called) == len(self._order):
+            return self._nothing_left()
+        number = self._order[len(self._called)]
+        self._called.append(number)
+        self._since_joke += 1
+        events: list[Event] = []
+        for player in self._players:
+            events += self._react(player, number, len(self._called))
+        return events
+
+    def _nothing_left(self) -> list[Event]:
+        # Every number is out and nobody has a line: the players who are stuck ask for help.
+        events = []
+        for player in self._players:
+            card = self._cards[player.seat]
+            if player.request_since is None and self._winner is None:
+                if rules.card_state(card, player.marked, self._called) != rules.BINGO:
+                    events.append(self._press(player, visible=True, why="has no line left to make"))
+        return events
+
+    def _react(self, player: Player, number: int, calls: int) -> list[Event]:
+        """A player hears ``number``, the ``calls``-th call, and marks, slips or asks."""
+        card = self._cards[player.seat]
+        draw = player.draws[calls - 1]
+        habits = player.habits
+        situation = player.scheduled.pop(calls, None)
+        events: list[Event] = []
+        if situation == "miss":
+            player.pending_miss = True
+        if number in card.numbers:
+            if player.pending_miss:
+                player.pending_miss = False
+                events.append(_player_event(player, f"does not hear {rules.call_name(number)}"))
+                events.append(self._press(player, visible=True, why="is not sure of a number"))
+            elif draw[MISS] >= habits.miss:
+                player.marked.add(number)
+        if situation == "wrong" or draw[WRONG] < habits.wrong:
+            free = sorted(card.numbers - set(self._called) - player.marked)
+            if free:
+                wrong = free[int(draw[WRONG_PICK] * len(free))]
+                player.marked.add(wrong)
+                if situation == "wrong":
+                    events.append(self._press(player, visible=True, why="is not sure of a marker"))
+        if situation == "hide":
+            events.append(self._press(player, visible=False, why="would like some help"))
+        if player.request_since is None:
+            if rules.has_line(card, player.marked):
+                events.append(self._press(player, draw[HIDE] >= habits.hide, why="calls Bingo"))
+            elif draw[PRESS] < habits.press:
+                events.append(self._press(player, draw[HIDE] >= habits.hide, why="wants help"))
+        return events
+
+    def _press(self, player: Player, visible: bool, why: str) -> Event:
+        if player.request_since is None:
+            player.request_since = self._k
+            player.visible = visible
+        return _player_event(player, f"{why} and presses the assistance button")
+
+    def _say(self, command: Command, target: Player | None) -> Event:
+        behavior = b.REPERTOIRE.get(command.behavior)
+        fields = {
+            "target": target.name if target else "",
+            "joke": JOKES[self._jokes % len(JOKES)],
+            "call": rules.call_name(self._order[len(self._called)])
+            if len(self._called) < len(self._order)
+            else "no number left",
+        }
+        return Event(kind="speech", text=behavior.speech.format(**fields))
+
+    # --- state ------------------------------------------------------------------------------
+
+    @property
+    def world(self) -> BingoWorld:
+        """The ground truth: every card, every marker, who asked for help and whether seen."""
+        users = tuple(
+            UserState(
+                id=p.id,
+                name=p.name,
+                seat=p.seat,
+                location=seat_location(p.seat, len(self._players)),
+                activity_state=rules.card_state(self._cards[p.seat], p.marked, self._called),
+                assistance_request=p.request_since is not None,
+                request_since=p.request_since,
+                visible=p.visible,
+            )
+            for p in self._players
+        )
+        return BingoWorld(
+            k=self._k,
+            robot=self._robot,
+            users=users,
+            done=self._done,
+            cards=self._cards,
+            marked=tuple(tuple(sorted(p.marked)) for p in self._players),
+            called=tuple(self._called),
+            greeted=self._greeted,
+            calls_since_joke=self._since_joke,
+            jokes_told=self._jokes,
+            winner=self._winner,
+            farewell=self._farewell,
+        )
+
+    def observe(self) -> BingoObservation:
+        """What the robot perceives: every button, and the card of the player it is helping."""
+        users = tuple(
+            UserObservation(
+                id=p.id,
+                name=p.name,
+                seat=p.seat,
+                location=seat_location(p.seat, len(self._players)),
+                activity_state=self._seen_state(p),
+                assistance_request=p.request_since is not None,
+                request_since=p.request_since,
+            )
+            for p in self._players
+        )
+        return BingoObservation(
+            k=self._k,
+            robot=self._robot,
+            users=users,
+            done=self._done,
+            called=tuple(self._called),
+            greeted=self._greeted,
+            calls_since_joke=self._since_joke,
+            winner=self._winner,
+        )
+
+    def _seen_state(self, player: Player) -> str:
+        helping = self._robot.at_user == player.id and player.request_since is not None
+        if not (helping and player.visible):
+            return OCCLUDED
+        return rules.card_state(self._cards[player.seat], player.marked, self._called)
+
+
+def _known(command: Command) -> bool:
+    return command.behavior in b.REPERTOIRE.names
+
+
+def _default_names(players: int) -> list[str]:
+    return [
+        DEFAULT_NAMES[i] if i < len(DEFAULT_NAMES) else f"Player {i + 1}" for i in range(players)
+    ]
+
+
+def _beside(player: Player, players: int) -> Point:
+    seat = seat_location(player.seat, players)
+    return Point(x=seat.x - 0.6, y=seat.y)
+
+
+def _player_event(player: Player, text: str) -> Event:
+    return Event(kind="player", user=player.id, text=f"{player.name} {text}")
+
+
+def _numbers(numbers: frozenset[int] | set[int]) -> str:
+    return ", ".join(rules.call_name(n) for n in sorted(numbers)) or "nothing"
