@@ -38,6 +38,10 @@ class PluginHost:
         self._load_entry_points = load_entry_points
         self._loaded = False
         self._failures: list[PluginFailure] = []
+        # Registration failures are found again each time the activities or backends are
+        # gathered anew (after ``register``), so they are kept apart from load failures.
+        self._activity_failures: list[PluginFailure] = []
+        self._backend_failures: list[PluginFailure] = []
         self._activities: dict[str, Activity] | None = None
         self._backends: dict[str, Callable[[], object]] | None = None
 
@@ -67,21 +71,25 @@ class PluginHost:
 
     @property
     def failures(self) -> tuple[PluginFailure, ...]:
-        """Plugins that failed to load or to register their activities."""
-        self._ensure_loaded()
-        return tuple(self._failures)
+        """Plugins that failed to load or to register their activities or backends."""
+        self.activities()
+        self.robot_backends()
+        return (*self._failures, *self._activity_failures, *self._backend_failures)
 
     def activities(self) -> dict[str, Activity]:
         """Installed activities by name, in the order plugins registered them."""
         self._ensure_loaded()
         if self._activities is None:
             found: dict[str, Activity] = {}
+            failed: list[PluginFailure] = []
 
             def register(activity: Activity) -> None:
                 if not isinstance(activity, Activity):
                     raise TypeError(f"{activity!r} is not a facilitator Activity")
                 if activity.name in found:
-                    raise FacilitatorError(f"two plugins supply an activity named {activity.name!r}")
+                    raise FacilitatorError(
+                        f"two plugins supply an activity named {activity.name!r}"
+                    )
                 found[activity.name] = activity
 
             for impl in self._pm.hook.facilitator_register_activities.get_hookimpls():
@@ -90,10 +98,8 @@ class PluginHost:
                 except FacilitatorError:
                     raise
                 except Exception as exc:
-                    self._failures.append(
-                        PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}")
-                    )
-            self._activities = found
+                    failed.append(PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}"))
+            self._activities, self._activity_failures = found, failed
         return dict(self._activities)
 
     def activity(self, name: str) -> Activity:
@@ -102,8 +108,13 @@ class PluginHost:
         if name in activities:
             return activities[name]
         known = ", ".join(sorted(activities)) or "none"
+        why = "".join(
+            f"; plugin {f.name!r} failed to load: {f.error}"
+            for f in self.failures
+            if f.name == name
+        )
         raise UnknownActivityError(
-            f"unknown activity {name!r} (installed: {known}); "
+            f"unknown activity {name!r} (installed: {known}){why}; "
             "install its plugin or run 'facilitator activities'"
         )
 
@@ -112,12 +123,18 @@ class PluginHost:
         self._ensure_loaded()
         if self._backends is None:
             found: dict[str, Callable[[], object]] = {}
+            failed: list[PluginFailure] = []
 
             def register(name: str, factory: Callable[[], object]) -> None:
                 found[name] = factory
 
-            self._pm.hook.facilitator_register_robot_backends(register=register)
-            self._backends = found
+            # One plugin at a time, as for activities, so one broken backend spares the others.
+            for impl in self._pm.hook.facilitator_register_robot_backends.get_hookimpls():
+                try:
+                    impl.function(register=register)
+                except Exception as exc:
+                    failed.append(PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}"))
+            self._backends, self._backend_failures = found, failed
         return dict(self._backends)
 
 
