@@ -387,8 +387,7 @@ class TrajectoryWriter:
                 )
             os.ftruncate(handle.fileno(), contents.whole_end)
             if contents.needs_newline:
-                handle.write(b"\n")
-            handle.flush()
+                _write_all(handle.fileno(), b"\n")
             os.fsync(handle.fileno())
         except BaseException:
             handle.close()
@@ -485,32 +484,38 @@ class TrajectoryWriter:
             self.close()
 
     def __repr__(self) -> str:
-        state = "finished" if self._finished else "closed" if self.closed else "open"
+        state = "finished" if self._finished is not None else "closed" if self.closed else "open"
         return f"<TrajectoryWriter {str(self._path)!r} {len(self._steps)} steps, {state}>"
 
     # -- file handling
 
     def _check_open(self, doing: str) -> None:
         if self._handle is None:
-            state = "finished" if self._finished else "closed"
+            state = "finished" if self._finished is not None else "closed"
             raise RecordingError(f"{self._path}: the recording is {state}; cannot {doing}")
 
     def _write(self, data: bytes) -> None:
         """Append ``data`` and force it to disk; on failure the file is cut back as it was."""
-        handle = self._handle
-        size = os.fstat(handle.fileno()).st_size
+        fd = self._handle.fileno()
+        size = os.fstat(fd).st_size
         try:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
+            _write_all(fd, data)
+            os.fsync(fd)
         except OSError as exc:
             with contextlib.suppress(OSError):
-                os.ftruncate(handle.fileno(), size)
+                os.ftruncate(fd, size)
             raise DataFileError(f"{self._path}: cannot write ({exc.strerror or exc})") from None
 
     def _close_handle(self) -> None:
         handle, self._handle = self._handle, None
         handle.close()  # closing also releases the lock
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    """Write all of ``data`` straight to the file; no buffer can flush a stray tail later."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view) :]
 
 
 def _create_with(path: Path, first_line: bytes) -> None:
@@ -545,7 +550,7 @@ def _open_locked(path: Path) -> Any:
     """Open ``path`` for appending and take an exclusive lock on it."""
     try:
         # No O_CREAT: resuming must not make an empty file where none was.
-        handle = os.fdopen(os.open(path, os.O_WRONLY | os.O_APPEND), "ab")
+        handle = os.fdopen(os.open(path, os.O_WRONLY | os.O_APPEND), "ab", buffering=0)
     except FileNotFoundError:
         raise DataFileError(f"{path}: not found; give the path of a trajectory file") from None
     except OSError as exc:
