@@ -18,9 +18,10 @@ from sklearn.tree import DecisionTreeClassifier
 
 from facilitator.activity import Activity
 from facilitator.errors import FacilitatorError
+from facilitator.features import FeatureSpec
 from facilitator.models import Trajectory
 from facilitator.policy import Policy, PolicyDocument, TrainingSummary
-from facilitator.tree import Tree, summarise_leaves
+from facilitator.tree import LEAF, Tree, raise_thin_splits, summarise_leaves
 
 YES, NO = "yes", "no"
 
@@ -33,8 +34,16 @@ class DecisionTreeLearner(BaseEstimator):
     over the whole training set. 0 keeps every split.
     """
 
-    def __init__(self, *, pruning: float = 1.0, max_depth: int | None = None, random_state: int = 0):
+    def __init__(
+        self,
+        *,
+        pruning: float = 1.0,
+        min_count_support: int = 2,
+        max_depth: int | None = None,
+        random_state: int = 0,
+    ):
         self.pruning = pruning
+        self.min_count_support = min_count_support
         self.max_depth = max_depth
         self.random_state = random_state
 
@@ -58,7 +67,7 @@ class DecisionTreeLearner(BaseEstimator):
             )
         rows = [extractor.extract(s.observation) for s in steps]
         labels = [s.command.behavior for s in steps]
-        behavior_tree = self._fit_tree(rows, labels)
+        behavior_tree = self._fit_tree(rows, labels, extractor.features)
         target_trees: dict[str, Tree] = {}
         for behavior in repertoire.behaviors:
             if behavior.target != "user":
@@ -71,7 +80,9 @@ class DecisionTreeLearner(BaseEstimator):
                     user_rows.append(extractor.extract_user(step.observation, user))
                     user_labels.append(YES if user.id == step.command.target else NO)
             if user_rows:
-                target_trees[behavior.name] = self._fit_tree(user_rows, user_labels)
+                target_trees[behavior.name] = self._fit_tree(
+                    user_rows, user_labels, extractor.user_features
+                )
         document = PolicyDocument(
             activity=activity.name,
             plugin_version=activity.version,
@@ -91,29 +102,31 @@ class DecisionTreeLearner(BaseEstimator):
         self.policy_ = Policy(document, extractor)
         return self
 
-    def _fit_tree(self, rows: list[list[float]], labels: list[str]) -> Tree:
-        x = np.asarray(rows, dtype=float)
+    def _fit_tree(
+        self, rows: list[list[float]], labels: list[str], specs: tuple[FeatureSpec, ...]
+    ) -> Tree:
         classes = sorted(set(labels))
         if len(classes) == 1:
             # One behavior only: a single leaf, which scikit-learn would also give.
-            return summarise_leaves([-1], [0.0], [-1], [-1], [False], classes, rows, labels)
-        tree = DecisionTreeClassifier(
+            return summarise_leaves([LEAF], [0.0], [LEAF], [LEAF], [False], classes, rows, labels)
+        fitted = DecisionTreeClassifier(
             criterion="entropy",
             ccp_alpha=self.pruning / len(rows),
             max_depth=self.max_depth,
             random_state=self.random_state,
-        ).fit(x, labels)
-        t = tree.tree_
-        return summarise_leaves(
-            [int(f) if l != -1 else -1 for f, l in zip(t.feature, t.children_left, strict=True)],
+        ).fit(np.asarray(rows, dtype=float), labels)
+        t = fitted.tree_
+        nodes = raise_thin_splits(
+            [int(f) if c != LEAF else LEAF for f, c in zip(t.feature, t.children_left, strict=True)],
             [float(v) for v in t.threshold],
             [int(v) for v in t.children_left],
             [int(v) for v in t.children_right],
             [bool(v) for v in t.missing_go_to_left],
-            [str(c) for c in tree.classes_],
             rows,
-            labels,
+            [spec.kind != "flag" for spec in specs],
+            self.min_count_support,
         )
+        return summarise_leaves(*nodes, [str(c) for c in fitted.classes_], rows, labels)
 
 
 def learn(trajectories: Sequence[Trajectory], activity: Activity, **params: float) -> Policy:

@@ -105,16 +105,18 @@ class Policy:
         return Decision(Command(behavior=behavior, target=target), support, purity, unseen, leaf)
 
     def _target(self, tree: Tree, observation: Observation) -> tuple[str, bool]:
-        best, best_score, seen = observation.users[0].id, -1.0, False
+        """The user the target tree scores highest; ties go to whoever waited longest."""
         positive = tree.classes.index("yes") if "yes" in tree.classes else None
-        for user in observation.users:  # seat order breaks ties
+        scored = []
+        for user in observation.users:
             x = self.extractor.extract_user(observation, user)
             leaf = tree.leaf(x)
             counts = tree.counts[leaf]
             total = sum(counts)
             score = counts[positive] / total if positive is not None and total else 0.0
-            if score > best_score:
-                best, best_score, seen = user.id, score, tree.is_seen(leaf, x)
+            waited = user.request_since if user.request_since is not None else observation.k + 1
+            scored.append((-score, waited, user.seat, user.id, tree.is_seen(leaf, x)))
+        _, _, _, best, seen = min(scored)
         return best, seen
 
     # --- files ------------------------------------------------------------------------------

@@ -156,3 +156,51 @@ def summarise_leaves(
         if tree_feature[node] != LEAF:
             counts[node] = [a + b for a, b in zip(counts[left[node]], counts[right[node]], strict=True)]
     return bare.model_copy(update={"counts": tuple(tuple(c) for c in counts), "ranges": ranges})
+
+
+def raise_thin_splits(
+    feature: Sequence[int],
+    threshold: Sequence[float],
+    left: Sequence[int],
+    right: Sequence[int],
+    missing_left: Sequence[bool],
+    rows: Sequence[Sequence[float]],
+    thin: Sequence[bool],
+    min_support: int,
+) -> tuple[list[int], list[float], list[int], list[int], list[bool]]:
+    """Drop splits on ``thin`` features that set apart fewer than ``min_support`` steps.
+
+    Such a split is replaced by its larger child, as C4.5's subtree raising does, so one odd
+    demonstrated step cannot carve out an interval of a count for itself while the splits
+    below the larger side are kept. Returns new node arrays, numbered parent before child.
+    """
+    support = [0] * len(feature)
+    for row in rows:
+        node = 0
+        while True:
+            support[node] += 1
+            f = feature[node]
+            if f == LEAF:
+                break
+            value = row[f]
+            if value != value:
+                node = left[node] if missing_left[node] else right[node]
+            else:
+                node = left[node] if value <= threshold[node] else right[node]
+    out: tuple[list[int], list[float], list[int], list[int], list[bool]] = ([], [], [], [], [])
+
+    def build(node: int) -> int:
+        f = feature[node]
+        while f != LEAF and thin[f] and min(support[left[node]], support[right[node]]) < min_support:
+            node = left[node] if support[left[node]] >= support[right[node]] else right[node]
+            f = feature[node]
+        index = len(out[0])
+        for column, value in zip(out, (f, threshold[node], LEAF, LEAF, missing_left[node]), strict=True):
+            column.append(value)  # type: ignore[arg-type]
+        if f != LEAF:
+            out[2][index] = build(left[node])
+            out[3][index] = build(right[node])
+        return index
+
+    build(0)
+    return out

@@ -21,7 +21,10 @@ class BingoExtractor(StateExtractor):
         FeatureSpec(name="greeted", description="the robot has greeted the players"),
         FeatureSpec(name="winner_celebrated", description="a winner has been celebrated"),
         FeatureSpec(name="at_front", description="the robot is at the front of the room"),
-        FeatureSpec(name="anyone_requests", description="some player asks for assistance"),
+        FeatureSpec(
+            name="others_request",
+            description="a player the robot is not beside asks for assistance",
+        ),
         FeatureSpec(
             name="beside_requests",
             description="the player beside the robot asks for assistance",
@@ -43,7 +46,8 @@ class BingoExtractor(StateExtractor):
     def extract(self, observation: BingoObservation) -> list[float]:  # type: ignore[override]
         """Feature values of ``observation`` in the order of :attr:`features`."""
         beside = observation.beside
-        anyone = any(u.assistance_request for u in observation.users)
+        at = observation.robot.at_user
+        others = any(u.assistance_request and u.id != at for u in observation.users)
         if beside is None:
             beside_values = [MISSING] * (1 + len(_BESIDE_STATES))
         else:
@@ -55,7 +59,7 @@ class BingoExtractor(StateExtractor):
             flag(observation.greeted),
             flag(observation.winner is not None),
             flag(beside is None),
-            flag(anyone),
+            flag(others),
             *beside_values,
             float(observation.calls_since_joke),
         ]

@@ -36,13 +36,14 @@ def instructed(observation: BingoObservation) -> Command:
         return Command(behavior=b.GREETING)
     beside = observation.beside
     if observation.winner is not None:
-        return Command(behavior=b.VALEDICTION if beside is None else b.NAVIGATE_TO_FRONT)
+        return Command(behavior=b.VALEDICTION)
     if beside is not None:
         if beside.assistance_request:
             return Command(behavior=HELP_FOR_STATE[beside.activity_state], target=beside.id)
         return Command(behavior=b.NAVIGATE_TO_FRONT)
     if observation.requests:
         return Command(behavior=b.NAVIGATE_TO_USER, target=observation.requests[0].id)
+    # A joke is due after every JOKE_EVERY numbers, once nobody is waiting for help.
     if observation.calls_since_joke >= JOKE_EVERY:
         return Command(behavior=b.JOKE)
     return Command(behavior=b.CALL_NUMBER)
@@ -54,7 +55,7 @@ def label(observation: BingoObservation) -> StateLabel:
     if not observation.greeted:
         return _label(START, ANR)
     if observation.winner is not None:
-        return _label(END if beside is None else NAVIGATE, ANR)
+        return _label(END, ANR)
     if beside is not None:
         if beside.assistance_request:
             return _label(HELP, AR, beside.activity_state)

@@ -41,8 +41,12 @@ from facilitator_bingo.world import BingoObservation, BingoWorld
 MAX_STEPS = 1000
 FRONT = Point(x=0.0, y=0.0)
 
-# When each situation is staged in a coverage game (after this many numbers were called).
-_COVERAGE_SCHEDULE = ((3, "hide"), (7, "wrong"), (11, "miss"))
+# When each situation is staged in a coverage game (after this many numbers were called), for
+# players in seat order: every help situation twice, and two requests at once at call 13 so the
+# game shows a player waiting while the robot helps another.
+_COVERAGE_SCHEDULE = (
+    (2, "hide"), (5, "wrong"), (8, "miss"), (13, "miss"), (13, "hide"), (21, "wrong"),
+)  # fmt: skip
 _CAREFUL = Habits(miss=0.0, wrong=0.0, press=0.0, hide=0.0)
 
 
