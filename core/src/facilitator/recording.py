@@ -45,6 +45,7 @@ from facilitator.models.trajectory import (
     TrajectoryHeader,
     Undo,
 )
+from facilitator.plugins import default_host
 
 try:  # POSIX: keep two programs from recording into the same file at once
     import fcntl
@@ -191,8 +192,6 @@ def _raw_object(text: bytes) -> dict[str, Any]:
 
 
 def _observation_type_of(path: Path, header: TrajectoryHeader) -> type[Observation]:
-    from facilitator.plugins import default_host
-
     try:
         return default_host().activity(header.activity).observation_type
     except UnknownActivityError as exc:
