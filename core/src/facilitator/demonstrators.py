@@ -29,7 +29,12 @@ class ScriptedDemonstrator:
     """Follows the activity's instructed rules, with mistakes at ``mistake_rate``."""
 
     def __init__(
-        self, activity: Activity, *, name: str = "scripted", seed: int = 0, mistake_rate: float = 0.0
+        self,
+        activity: Activity,
+        *,
+        name: str = "scripted",
+        seed: int = 0,
+        mistake_rate: float = 0.0,
     ) -> None:
         if not 0.0 <= mistake_rate <= 1.0:
             raise ValueError(f"mistake_rate must lie in [0, 1], got {mistake_rate}")

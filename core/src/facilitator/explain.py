@@ -39,7 +39,9 @@ def _merge(conditions: list[tuple[int, str, float]]) -> list[tuple[int, str, flo
     return list(kept.values())
 
 
-def tree_rules(tree: Tree, specs: tuple[FeatureSpec, ...]) -> list[tuple[str, list[str], int, float]]:
+def tree_rules(
+    tree: Tree, specs: tuple[FeatureSpec, ...]
+) -> list[tuple[str, list[str], int, float]]:
     """(class, conditions in words, support, purity) for every leaf that saw any step."""
     out = []
     for leaf, conditions in tree.paths():
@@ -51,7 +53,7 @@ def tree_rules(tree: Tree, specs: tuple[FeatureSpec, ...]) -> list[tuple[str, li
     return out
 
 
-def describe_rules(document) -> list[str]:  # noqa: ANN001 - PolicyDocument, imported lazily
+def describe_rules(document) -> list[str]:
     """Numbered rules for a policy document, with their targets."""
     rules = []
     titles = document.behavior_titles
@@ -65,7 +67,9 @@ def describe_rules(document) -> list[str]:  # noqa: ANN001 - PolicyDocument, imp
         lines += [f"  {'if' if i == 0 else 'and'} {w}" for i, w in enumerate(words)] or ["  always"]
         target = document.target_trees.get(behavior)
         if target is not None:
-            picks = [w for label, w, _, _ in tree_rules(target, document.user_features) if label == "yes"]
+            picks = [
+                w for label, w, _, _ in tree_rules(target, document.user_features) if label == "yes"
+            ]
             if picks:
                 choice = " or ".join("(" + "; ".join(w) + ")" if w else "anyone" for w in picks)
                 lines.append(f"  aimed at the player for whom {choice}")

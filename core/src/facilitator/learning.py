@@ -1,25 +1,30 @@
 """Activity learning: a decision tree learns the state → behavior mapping from trajectories.
 
-The paper used C4.5. This learner uses scikit-learn's CART tree with the entropy criterion
-(C4.5's information measure), native missing-value support for unobserved features (C4.5's
-treatment of unknown values), and minimal cost-complexity pruning scaled to the size of the
-training set in place of C4.5's pessimistic pruning. The differences are small for this
-problem and documented in docs/learning.md: CART splits are binary (C4.5 splits a categorical
-attribute many ways, which the one-hot flags here make unnecessary), and information gain is
-not divided by split information (gain ratio guards against many-valued attributes, which
-these features are not).
+Two tree inducers sit behind one learner, both with scikit-learn estimator conventions
+(``get_params``/``set_params``, ``fit`` returning the learner, the result in ``policy_``):
+
+- ``algorithm="c45"`` (default): the paper's C4.5, in :mod:`facilitator.c45` — entropy-based
+  splits, the MDL penalty and minimum support for thresholds on counts, unknown values, and
+  pessimistic pruning.
+- ``algorithm="cart"``: scikit-learn's ``DecisionTreeClassifier`` with the entropy criterion,
+  native missing-value support and cost-complexity pruning scaled to the training set, plus
+  the same minimum support for count thresholds.
+
+docs/learning.md compares them on the paper's experiments and says why C4.5 is the default.
 """
 
 from collections.abc import Sequence
+from typing import Literal
 
 import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.tree import DecisionTreeClassifier
 
 from facilitator.activity import Activity
+from facilitator.c45 import C45
 from facilitator.errors import FacilitatorError
 from facilitator.features import FeatureSpec
-from facilitator.models import Trajectory
+from facilitator.models import Step, Trajectory
 from facilitator.policy import Policy, PolicyDocument, TrainingSummary
 from facilitator.tree import LEAF, Tree, raise_thin_splits, summarise_leaves
 
@@ -29,56 +34,50 @@ YES, NO = "yes", "no"
 class DecisionTreeLearner(BaseEstimator):
     """Learns a :class:`Policy` from demonstration trajectories.
 
-    ``pruning`` is the cost-complexity penalty per leaf, in steps: a subtree survives only if
-    it explains at least that many bits more, per extra leaf, than a single leaf would, counted
-    over the whole training set. 0 keeps every split.
+    ``min_count_support``: a threshold on a count needs this many demonstrated steps on each
+    side, so one wrong step cannot carve out an interval for itself. ``confidence``: C4.5's
+    pruning confidence factor (None: no pruning). ``pruning``: CART's cost-complexity penalty,
+    in steps of the training set.
     """
 
     def __init__(
         self,
         *,
-        pruning: float = 1.0,
+        algorithm: Literal["c45", "cart"] = "c45",
+        criterion: Literal["gain", "gain_ratio"] = "gain",
+        confidence: float | None = 0.25,
         min_count_support: int = 2,
+        pruning: float = 1.0,
         max_depth: int | None = None,
         random_state: int = 0,
     ):
-        self.pruning = pruning
+        self.algorithm = algorithm
+        self.criterion = criterion
+        self.confidence = confidence
         self.min_count_support = min_count_support
+        self.pruning = pruning
         self.max_depth = max_depth
         self.random_state = random_state
 
     def fit(self, trajectories: Sequence[Trajectory], activity: Activity) -> "DecisionTreeLearner":
         """Learn from ``trajectories`` of ``activity``; the result is :attr:`policy_`."""
-        steps = [step for t in trajectories for step in t.steps]
-        if not steps:
-            raise FacilitatorError("no demonstrated steps to learn from")
-        others = sorted({t.header.activity for t in trajectories} - {activity.name})
-        if others:
-            raise FacilitatorError(
-                f"trajectories of {', '.join(others)} cannot teach {activity.name}"
-            )
-        repertoire = activity.repertoire()
+        steps = _checked_steps(trajectories, activity)
         extractor = activity.extractor()
-        unknown = sorted({s.command.behavior for s in steps} - set(repertoire.names))
-        if unknown:
-            raise FacilitatorError(
-                f"the trajectories use behaviors the {activity.name} plugin does not know: "
-                f"{', '.join(unknown)}"
-            )
+        repertoire = activity.repertoire()
         rows = [extractor.extract(s.observation) for s in steps]
-        labels = [s.command.behavior for s in steps]
-        behavior_tree = self._fit_tree(rows, labels, extractor.features)
+        behavior_tree = self._fit_tree(
+            rows, [s.command.behavior for s in steps], extractor.features
+        )
         target_trees: dict[str, Tree] = {}
         for behavior in repertoire.behaviors:
             if behavior.target != "user":
                 continue
             user_rows, user_labels = [], []
             for step in steps:
-                if step.command.behavior != behavior.name or step.command.target is None:
-                    continue
-                for user in step.observation.users:
-                    user_rows.append(extractor.extract_user(step.observation, user))
-                    user_labels.append(YES if user.id == step.command.target else NO)
+                if step.command.behavior == behavior.name and step.command.target is not None:
+                    for user in step.observation.users:
+                        user_rows.append(extractor.extract_user(step.observation, user))
+                        user_labels.append(YES if user.id == step.command.target else NO)
             if user_rows:
                 target_trees[behavior.name] = self._fit_tree(
                     user_rows, user_labels, extractor.user_features
@@ -96,7 +95,7 @@ class DecisionTreeLearner(BaseEstimator):
                 trajectories=len(trajectories),
                 steps=len(steps),
                 demonstrators=tuple(sorted({t.header.demonstrator for t in trajectories})),
-                learner={k: v for k, v in self.get_params().items()},
+                learner=dict(self.get_params()),
             ),
         )
         self.policy_ = Policy(document, extractor)
@@ -105,10 +104,21 @@ class DecisionTreeLearner(BaseEstimator):
     def _fit_tree(
         self, rows: list[list[float]], labels: list[str], specs: tuple[FeatureSpec, ...]
     ) -> Tree:
+        thin = [spec.kind != "flag" for spec in specs]
         classes = sorted(set(labels))
         if len(classes) == 1:
-            # One behavior only: a single leaf, which scikit-learn would also give.
             return summarise_leaves([LEAF], [0.0], [LEAF], [LEAF], [False], classes, rows, labels)
+        if self.algorithm == "c45":
+            nodes, classes = C45(
+                thin=thin,
+                min_count_support=self.min_count_support,
+                criterion=self.criterion,
+                confidence=self.confidence,
+                max_depth=self.max_depth,
+            ).fit(rows, labels)
+            return summarise_leaves(*nodes, classes, rows, labels)
+        if self.algorithm != "cart":
+            raise FacilitatorError(f"unknown learner algorithm {self.algorithm!r}; use c45 or cart")
         fitted = DecisionTreeClassifier(
             criterion="entropy",
             ccp_alpha=self.pruning / len(rows),
@@ -117,18 +127,38 @@ class DecisionTreeLearner(BaseEstimator):
         ).fit(np.asarray(rows, dtype=float), labels)
         t = fitted.tree_
         nodes = raise_thin_splits(
-            [int(f) if c != LEAF else LEAF for f, c in zip(t.feature, t.children_left, strict=True)],
+            [
+                int(f) if c != LEAF else LEAF
+                for f, c in zip(t.feature, t.children_left, strict=True)
+            ],
             [float(v) for v in t.threshold],
             [int(v) for v in t.children_left],
             [int(v) for v in t.children_right],
             [bool(v) for v in t.missing_go_to_left],
             rows,
-            [spec.kind != "flag" for spec in specs],
+            thin,
             self.min_count_support,
         )
         return summarise_leaves(*nodes, [str(c) for c in fitted.classes_], rows, labels)
 
 
-def learn(trajectories: Sequence[Trajectory], activity: Activity, **params: float) -> Policy:
+def _checked_steps(trajectories: Sequence[Trajectory], activity: Activity) -> list[Step]:
+    """All steps of ``trajectories``, after checking they can teach ``activity``."""
+    steps = [step for t in trajectories for step in t.steps]
+    if not steps:
+        raise FacilitatorError("no demonstrated steps to learn from")
+    others = sorted({t.header.activity for t in trajectories} - {activity.name})
+    if others:
+        raise FacilitatorError(f"trajectories of {', '.join(others)} cannot teach {activity.name}")
+    unknown = sorted({s.command.behavior for s in steps} - set(activity.repertoire().names))
+    if unknown:
+        raise FacilitatorError(
+            f"the trajectories use behaviors the {activity.name} plugin does not know: "
+            f"{', '.join(unknown)}"
+        )
+    return steps
+
+
+def learn(trajectories: Sequence[Trajectory], activity: Activity, **params: object) -> Policy:
     """Learn a policy for ``activity`` from ``trajectories`` with the default learner."""
-    return DecisionTreeLearner(**params).fit(trajectories, activity).policy_
+    return DecisionTreeLearner(**params).fit(trajectories, activity).policy_  # type: ignore[arg-type]

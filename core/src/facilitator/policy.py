@@ -140,7 +140,8 @@ class Policy:
             raise DataFileError(f"{path}: not a facilitator policy file")
         if raw.get("activity") != activity.name:
             raise DataFileError(
-                f"{path}: this policy is for activity {raw.get('activity')!r}, not {activity.name!r}"
+                f"{path}: this policy is for activity {raw.get('activity')!r}, "
+                f"not {activity.name!r}"
             )
         try:
             document = PolicyDocument.model_validate(raw)

@@ -52,7 +52,8 @@ class Tree(FrozenModel):
         for node, cls_counts in enumerate(self.counts):
             if len(cls_counts) != len(self.classes):
                 raise ValueError(
-                    f"node {node} has {len(cls_counts)} class counts for {len(self.classes)} classes"
+                    f"node {node} has {len(cls_counts)} class counts "
+                    f"for {len(self.classes)} classes"
                 )
         return self
 
@@ -154,7 +155,9 @@ def summarise_leaves(
     # Internal nodes count everything below them, so rules can quote their support too.
     for node in reversed(range(n_nodes)):
         if tree_feature[node] != LEAF:
-            counts[node] = [a + b for a, b in zip(counts[left[node]], counts[right[node]], strict=True)]
+            counts[node] = [
+                a + b for a, b in zip(counts[left[node]], counts[right[node]], strict=True)
+            ]
     return bare.model_copy(update={"counts": tuple(tuple(c) for c in counts), "ranges": ranges})
 
 
@@ -191,11 +194,15 @@ def raise_thin_splits(
 
     def build(node: int) -> int:
         f = feature[node]
-        while f != LEAF and thin[f] and min(support[left[node]], support[right[node]]) < min_support:
+        while (
+            f != LEAF and thin[f] and min(support[left[node]], support[right[node]]) < min_support
+        ):
             node = left[node] if support[left[node]] >= support[right[node]] else right[node]
             f = feature[node]
         index = len(out[0])
-        for column, value in zip(out, (f, threshold[node], LEAF, LEAF, missing_left[node]), strict=True):
+        for column, value in zip(
+            out, (f, threshold[node], LEAF, LEAF, missing_left[node]), strict=True
+        ):
             column.append(value)  # type: ignore[arg-type]
         if f != LEAF:
             out[2][index] = build(left[node])

@@ -44,7 +44,9 @@ REPERTOIRE = Repertoire(
             title="Greeting",
             phrases=("greeting", "say hello", "welcome everyone"),
             speech="Hello everyone, welcome to Bingo! Let's have some fun together.",
-            gesture=_gesture("wave", {"r_shoulder": 2.4, "r_elbow": 0.5}, {"r_shoulder": 2.4, "r_elbow": -0.5}),
+            gesture=_gesture(
+                "wave", {"r_shoulder": 2.4, "r_elbow": 0.5}, {"r_shoulder": 2.4, "r_elbow": -0.5}
+            ),
             display=Display(text="Welcome to Bingo!", image="wave"),
             description="Welcome the players at the start of the game.",
         ),
@@ -71,7 +73,11 @@ REPERTOIRE = Repertoire(
             title="Celebrate",
             phrases=("celebrate", "well done bingo"),
             speech="Congratulations {target}, that's Bingo! Well done!",
-            gesture=_gesture("cheer", {"r_shoulder": 2.8, "l_shoulder": 2.8}, {"r_shoulder": 2.2, "l_shoulder": 2.2}),
+            gesture=_gesture(
+                "cheer",
+                {"r_shoulder": 2.8, "l_shoulder": 2.8},
+                {"r_shoulder": 2.2, "l_shoulder": 2.2},
+            ),
             display=Display(text="BINGO!", image="stars"),
             target="user",
             description="Confirm a winning card and celebrate with the player.",
@@ -112,7 +118,9 @@ REPERTOIRE = Repertoire(
             title="Request to move card closer to robot",
             phrases=("move card closer", "bring the card closer"),
             speech="{target}, I can't see your card. Could you move it a little closer to me?",
-            gesture=_gesture("beckon", {"r_shoulder": 1.0, "r_elbow": 1.4}, {"r_shoulder": 1.0, "r_elbow": 0.6}),
+            gesture=_gesture(
+                "beckon", {"r_shoulder": 1.0, "r_elbow": 1.4}, {"r_shoulder": 1.0, "r_elbow": 0.6}
+            ),
             display=Display(text="Please move your card closer", image="card"),
             target="user",
             description="Ask the player to bring their card into the robot's view.",
@@ -141,7 +149,9 @@ REPERTOIRE = Repertoire(
             title="Valediction",
             phrases=("say goodbye", "goodbye everyone"),
             speech="Thank you all for playing Bingo with me today. Goodbye!",
-            gesture=_gesture("wave", {"r_shoulder": 2.4, "r_elbow": 0.5}, {"r_shoulder": 2.4, "r_elbow": -0.5}),
+            gesture=_gesture(
+                "wave", {"r_shoulder": 2.4, "r_elbow": 0.5}, {"r_shoulder": 2.4, "r_elbow": -0.5}
+            ),
             display=Display(text="Thanks for playing!", image="wave"),
             description="Thank the players and close the game.",
         ),

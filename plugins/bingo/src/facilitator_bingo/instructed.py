@@ -66,7 +66,9 @@ def label(observation: BingoObservation) -> StateLabel:
 
 
 def _label(stage: str, request: str, user_state: str = OCCLUDED) -> StateLabel:
-    return StateLabel(activity_state=stage, assistance_request=request, user_activity_state=user_state)
+    return StateLabel(
+        activity_state=stage, assistance_request=request, user_activity_state=user_state
+    )
 
 
 TABLE_ROWS: Final = tuple(

@@ -40,10 +40,10 @@ class Habits:
 def draw_habits(rng: np.random.Generator) -> Habits:
     """Habits of one player: some are careful, some need more help."""
     return Habits(
-        miss=float(rng.uniform(0.03, 0.15)),
-        wrong=float(rng.uniform(0.005, 0.03)),
-        press=float(rng.uniform(0.005, 0.02)),
-        hide=float(rng.uniform(0.1, 0.4)),
+        miss=float(rng.uniform(0.05, 0.2)),
+        wrong=float(rng.uniform(0.01, 0.04)),
+        press=float(rng.uniform(0.01, 0.03)),
+        hide=float(rng.uniform(0.15, 0.45)),
     )
 
 

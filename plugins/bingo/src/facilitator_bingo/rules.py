@@ -88,6 +88,16 @@ def call_order(rng: np.random.Generator) -> tuple[int, ...]:
     return tuple(int(n) for n in rng.permutation(np.arange(1, HIGHEST + 1)))
 
 
+def first_line_call(card: Card, order: Sequence[int]) -> int:
+    """How many calls of ``order`` it takes before ``card``, fully marked, has a line."""
+    called: set[int] = set()
+    for count, number in enumerate(order, start=1):
+        called.add(number)
+        if number in card.numbers and has_line(card, called):
+            return count
+    return len(order)
+
+
 def lines(card: Card) -> tuple[frozenset[int], ...]:
     """The twelve winning lines: five rows, five columns and the two diagonals."""
     rows = [frozenset(row) for row in card.rows]

@@ -45,7 +45,7 @@ FRONT = Point(x=0.0, y=0.0)
 # players in seat order: every help situation twice, and two requests at once at call 13 so the
 # game shows a player waiting while the robot helps another.
 _COVERAGE_SCHEDULE = (
-    (2, "hide"), (5, "wrong"), (8, "miss"), (13, "miss"), (13, "hide"), (21, "wrong"),
+    (2, "hide"), (5, "wrong"), (8, "miss"), (13, "wrong"), (13, "hide"), (21, "miss"),
 )  # fmt: skip
 _CAREFUL = Habits(miss=0.0, wrong=0.0, press=0.0, hide=0.0)
 
@@ -80,7 +80,7 @@ class BingoSimulator(Simulator):
         self.seed = seed
         self.coverage = coverage
         self._cards = rules.session_cards(seed, players)
-        self._order = rules.call_order(np.random.default_rng([seed, 0xCA11]))
+        self._order = _call_order(seed, self._cards, coverage)
         self._players = [new_player(seed, seat, name) for seat, name in enumerate(names)]
         if coverage:
             for index, (after, situation) in enumerate(_COVERAGE_SCHEDULE):
@@ -124,7 +124,9 @@ class BingoSimulator(Simulator):
     def _target(self, command: Command, wants_target: bool) -> Player | None:
         if not wants_target:
             if command.target is not None:
-                raise FacilitatorError(f"{command.behavior} takes no target, got {command.target!r}")
+                raise FacilitatorError(
+                    f"{command.behavior} takes no target, got {command.target!r}"
+                )
             return None
         for player in self._players:
             if player.id == command.target:
@@ -160,7 +162,9 @@ class BingoSimulator(Simulator):
         card = self._cards[player.seat]
         if behavior == b.MOVE_CARD_CLOSER:
             player.visible = True
-            return [Event(kind="player", user=player.id, text=f"{player.name} moves the card closer")]
+            return [
+                Event(kind="player", user=player.id, text=f"{player.name} moves the card closer")
+            ]
         if behavior == b.REMOVE_MARKERS:
             wrong = rules.wrong_marks(card, player.marked, self._called)
             player.marked -= wrong
@@ -172,7 +176,10 @@ class BingoSimulator(Simulator):
         if behavior == b.ENCOURAGE:
             player.request_since = None
             return [_player_event(player, "smiles and carries on")]
-        if behavior == b.CELEBRATE and rules.card_state(card, player.marked, self._called) == rules.BINGO:
+        if (
+            behavior == b.CELEBRATE
+            and rules.card_state(card, player.marked, self._called) == rules.BINGO
+        ):
             player.request_since = None
             self._winner = player.id
             return [Event(kind="win", user=player.id, text=f"{player.name} wins the game")]
@@ -191,13 +198,15 @@ class BingoSimulator(Simulator):
 
     def _nothing_left(self) -> list[Event]:
         # Every number is out and nobody has a line: the players who are stuck ask for help.
-        events = []
-        for player in self._players:
-            card = self._cards[player.seat]
-            if player.request_since is None and self._winner is None:
-                if rules.card_state(card, player.marked, self._called) != rules.BINGO:
-                    events.append(self._press(player, visible=True, why="has no line left to make"))
-        return events
+        if self._winner is not None:
+            return []
+        return [
+            self._press(player, visible=True, why="has no line left to make")
+            for player in self._players
+            if player.request_since is None
+            and rules.card_state(self._cards[player.seat], player.marked, self._called)
+            != rules.BINGO
+        ]
 
     def _react(self, player: Player, number: int, calls: int) -> list[Event]:
         """A player hears ``number``, the ``calls``-th call, and marks, slips or asks."""
@@ -311,6 +320,21 @@ class BingoSimulator(Simulator):
         if not (helping and player.visible):
             return OCCLUDED
         return rules.card_state(self._cards[player.seat], player.marked, self._called)
+
+
+#: A coverage game lasts at least this many calls, so that jokes come round more than once.
+COVERAGE_MIN_CALLS = 30
+
+
+def _call_order(seed: int, cards: Sequence[rules.Card], coverage: bool) -> tuple[int, ...]:
+    """The game's call order; a coverage game draws again until no card wins early."""
+    rng = np.random.default_rng([seed, 0xCA11])
+    order = rules.call_order(rng)
+    for _ in range(200 if coverage else 0):
+        if min(rules.first_line_call(card, order) for card in cards) >= COVERAGE_MIN_CALLS:
+            break
+        order = rules.call_order(rng)
+    return order
 
 
 def _known(command: Command) -> bool:
