@@ -10,6 +10,7 @@ Nothing here knows about the robot or randomness beyond a ``numpy`` generator pa
 """
 
 from collections.abc import Iterable, Sequence
+from functools import cached_property
 from typing import Final
 
 import numpy as np
@@ -36,10 +37,21 @@ class Card(FrozenModel):
     card_id: str
     rows: tuple[tuple[int, ...], ...]
 
-    @property
+    @cached_property
     def numbers(self) -> frozenset[int]:
         """All 25 numbers on the card."""
         return frozenset(n for row in self.rows for n in row)
+
+    @cached_property
+    def lines(self) -> tuple[frozenset[int], ...]:
+        """The twelve winning lines: five rows, five columns and the two diagonals."""
+        rows = [frozenset(row) for row in self.rows]
+        cols = [frozenset(self.rows[r][c] for r in range(SIZE)) for c in range(SIZE)]
+        diagonals = [
+            frozenset(self.rows[i][i] for i in range(SIZE)),
+            frozenset(self.rows[i][SIZE - 1 - i] for i in range(SIZE)),
+        ]
+        return (*rows, *cols, *diagonals)
 
     def position(self, number: int) -> tuple[int, int] | None:
         """(row, column) of ``number``, or None if it is not on the card."""
@@ -99,20 +111,14 @@ def first_line_call(card: Card, order: Sequence[int]) -> int:
 
 
 def lines(card: Card) -> tuple[frozenset[int], ...]:
-    """The twelve winning lines: five rows, five columns and the two diagonals."""
-    rows = [frozenset(row) for row in card.rows]
-    cols = [frozenset(card.rows[r][c] for r in range(SIZE)) for c in range(SIZE)]
-    diagonals = [
-        frozenset(card.rows[i][i] for i in range(SIZE)),
-        frozenset(card.rows[i][SIZE - 1 - i] for i in range(SIZE)),
-    ]
-    return (*rows, *cols, *diagonals)
+    """The twelve winning lines of ``card``."""
+    return card.lines
 
 
 def has_line(card: Card, marked: Iterable[int]) -> bool:
     """True if five marked numbers form a row, column or diagonal."""
     marks = frozenset(marked)
-    return any(line <= marks for line in lines(card))
+    return any(line <= marks for line in card.lines)
 
 
 def wrong_marks(card: Card, marked: Iterable[int], called: Iterable[int]) -> frozenset[int]:
