@@ -13,7 +13,7 @@ from facilitator_bingo import rules
 from facilitator_bingo.world import BingoObservation
 
 #: A joke after this many numbers called since the last one (or since the greeting).
-JOKE_EVERY: Final = 10
+JOKE_EVERY: Final = 15
 
 START, SOCIALIZE, FACILITATE, HELP, NAVIGATE, END = (
     "Start", "Socialize", "Facilitate", "Help", "Navigate", "End",

@@ -42,7 +42,7 @@ def draw_habits(rng: np.random.Generator) -> Habits:
     return Habits(
         miss=float(rng.uniform(0.05, 0.2)),
         wrong=float(rng.uniform(0.01, 0.04)),
-        press=float(rng.uniform(0.01, 0.03)),
+        press=float(rng.uniform(0.015, 0.04)),
         hide=float(rng.uniform(0.15, 0.45)),
     )
 
