@@ -53,9 +53,14 @@ class HeldOut:
 
 
 def _games(
-    activity: Activity, demonstrator: ScriptedDemonstrator, *, seed: int, count: int,
-    players: int, coverage: bool = False,
-) -> list[Trajectory]:  # fmt: skip
+    activity: Activity,
+    demonstrator: ScriptedDemonstrator,
+    *,
+    seed: int,
+    count: int,
+    players: int,
+    coverage: bool = False,
+) -> list[Trajectory]:
     return [
         demonstrate(activity, demonstrator, seed=seed + g, players=players, coverage=coverage)
         for g in range(count)
@@ -112,9 +117,14 @@ def _median(values: list[int | None]) -> float | None:
 
 
 def scenario1(
-    activity: Activity, *, seed: int = 0, seeds: int = 10, max_games: int = 6,
-    players: int | None = None, progress: Progress | None = None,
-) -> Scenario1:  # fmt: skip
+    activity: Activity,
+    *,
+    seed: int = 0,
+    seeds: int = 10,
+    max_games: int = 6,
+    players: int | None = None,
+    progress: Progress | None = None,
+) -> Scenario1:
     """Policy correctness after 1..``max_games`` random and coverage games, for each seed."""
     players = players or activity.default_players
     held = HeldOut(activity, games=HELD_OUT_GAMES, players=players, seed=seed)
@@ -124,9 +134,13 @@ def scenario1(
         for s in range(seeds):
             demonstrator = ScriptedDemonstrator(activity, name=f"demonstrator-{s}", seed=seed + s)
             games = _games(
-                activity, demonstrator, seed=_TRAIN_SEED + (seed + s) * 1000, count=max_games,
-                players=players, coverage=kind == "coverage",
-            )  # fmt: skip
+                activity,
+                demonstrator,
+                seed=_TRAIN_SEED + (seed + s) * 1000,
+                count=max_games,
+                players=players,
+                coverage=kind == "coverage",
+            )
             row = []
             for n in range(1, max_games + 1):
                 row.append(held.correctness(_learn(games[:n], activity)))
@@ -200,17 +214,24 @@ def scenario2_policies(
         demo_seed = seed * 100 + i
         demonstrator = ScriptedDemonstrator(activity, name=name, seed=demo_seed)
         trajectories = _games(
-            activity, demonstrator, seed=_TRAIN_SEED + 500_000 + demo_seed * 1000, count=games,
+            activity,
+            demonstrator,
+            seed=_TRAIN_SEED + 500_000 + demo_seed * 1000,
+            count=games,
             players=players,
-        )  # fmt: skip
+        )
         out.append((name, demo_seed, trajectories, _learn(trajectories, activity)))
     return out
 
 
 def scenario2(
-    activity: Activity, *, seed: int = 0, games: int = 3, players: int | None = None,
+    activity: Activity,
+    *,
+    seed: int = 0,
+    games: int = 3,
+    players: int | None = None,
     progress: Progress | None = None,
-) -> Scenario2:  # fmt: skip
+) -> Scenario2:
     """Learn one policy per demonstrator and compare them on held-out games."""
     players = players or activity.default_players
     learned = scenario2_policies(activity, seed=seed, games=games, players=players)
@@ -237,7 +258,7 @@ def scenario2(
                 steps=sum(len(t) for t in trajectories),
                 rules=len(policy.rules()),
                 correctness=held.correctness(policy),
-            )  # fmt: skip
+            )
             for name, demo_seed, trajectories, policy in learned
         ],
     )
@@ -261,22 +282,33 @@ class Scenario3(FrozenModel):
 
 
 def facilitate(
-    activity: Activity, policy: Policy, *, games: int, players: int, seed: int = 0,
+    activity: Activity,
+    policy: Policy,
+    *,
+    games: int,
+    players: int,
+    seed: int = 0,
     progress: Progress | None = None,
-) -> tuple[int, float, list[TableLine]]:  # fmt: skip
+) -> tuple[int, float, list[TableLine]]:
     """Run ``policy`` for ``games`` simulated games; (steps, success rate, Table I rows)."""
     system = InteractionSystem(activity, policy)
     tally = system.simulate(
-        games=games, players=players, seed=_FACILITATE_SEED + seed * 10_000,
+        games=games,
+        players=players,
+        seed=_FACILITATE_SEED + seed * 10_000,
         on_game=(lambda g: progress(g, games)) if progress else None,
-    )  # fmt: skip
+    )
     return tally.steps, tally.success_rate, tally.lines()
 
 
 def scenario3(
-    activity: Activity, *, seed: int = 0, games: int = 20, players: int | None = None,
+    activity: Activity,
+    *,
+    seed: int = 0,
+    games: int = 20,
+    players: int | None = None,
     progress: Progress | None = None,
-) -> Scenario3:  # fmt: skip
+) -> Scenario3:
     """Learn from the first Scenario 2 demonstrator, then facilitate ``games`` games."""
     trained = activity.default_players
     name, _, _, policy = scenario2_policies(activity, seed=seed, players=trained)[0]
