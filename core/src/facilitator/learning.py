@@ -23,6 +23,7 @@ from sklearn.tree import DecisionTreeClassifier
 from facilitator.activity import Activity
 from facilitator.c45 import C45
 from facilitator.errors import FacilitatorError
+from facilitator.explain import Rule, tree_rules
 from facilitator.features import FeatureSpec
 from facilitator.models import Step, Trajectory
 from facilitator.policy import Policy, PolicyDocument, TrainingSummary
@@ -65,10 +66,10 @@ class DecisionTreeLearner(BaseEstimator):
         extractor = activity.extractor()
         repertoire = activity.repertoire()
         rows = [extractor.extract(s.observation) for s in steps]
-        behavior_tree = self._fit_tree(
-            rows, [s.command.behavior for s in steps], extractor.features
-        )
+        labels = [s.command.behavior for s in steps]
+        behavior_tree = self._fit_tree(rows, labels, extractor.features)
         target_trees: dict[str, Tree] = {}
+        target_rules: dict[str, tuple[Rule, ...]] = {}
         for behavior in repertoire.behaviors:
             if behavior.target != "user":
                 continue
@@ -79,9 +80,9 @@ class DecisionTreeLearner(BaseEstimator):
                         user_rows.append(extractor.extract_user(step.observation, user))
                         user_labels.append(YES if user.id == step.command.target else NO)
             if user_rows:
-                target_trees[behavior.name] = self._fit_tree(
-                    user_rows, user_labels, extractor.user_features
-                )
+                tree = self._fit_tree(user_rows, user_labels, extractor.user_features)
+                target_trees[behavior.name] = tree
+                target_rules[behavior.name] = tuple(tree_rules(tree, user_rows, user_labels))
         document = PolicyDocument(
             activity=activity.name,
             plugin_version=activity.version,
@@ -91,6 +92,8 @@ class DecisionTreeLearner(BaseEstimator):
             behavior_titles={b.name: b.title for b in repertoire.behaviors},
             behavior_tree=behavior_tree,
             target_trees=target_trees,
+            rules=tuple(tree_rules(behavior_tree, rows, labels)),
+            target_rules=target_rules,
             training=TrainingSummary(
                 trajectories=len(trajectories),
                 steps=len(steps),

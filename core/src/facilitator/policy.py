@@ -16,6 +16,7 @@ from pydantic import Field, ValidationError
 
 from facilitator.activity import Activity
 from facilitator.errors import DataFileError
+from facilitator.explain import Rule, describe_rules
 from facilitator.features import FeatureSpec, StateExtractor
 from facilitator.models import Command, FrozenModel, Observation
 from facilitator.models.trajectory import utc_now
@@ -47,6 +48,8 @@ class PolicyDocument(FrozenModel):
     behavior_titles: dict[str, str]
     behavior_tree: Tree
     target_trees: dict[str, Tree] = Field(default_factory=dict)
+    rules: tuple[Rule, ...] = ()
+    target_rules: dict[str, tuple[Rule, ...]] = Field(default_factory=dict)
     training: TrainingSummary
     created: datetime = Field(default_factory=utc_now)
 
@@ -158,6 +161,4 @@ class Policy:
 
     def rules(self) -> list[str]:
         """The policy as numbered rules in plain words, one multi-line string per rule."""
-        from facilitator.explain import describe_rules
-
         return describe_rules(self.document)

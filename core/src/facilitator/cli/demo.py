@@ -1,0 +1,73 @@
+"""``facilitator demo ACTIVITY --scripted -o FILE``: record a scripted demonstration.
+
+Staff demonstrate in the teaching app (``facilitator teach``); this command records the
+instructed scripted demonstrator instead, step by step, exactly as the app records staff.
+"""
+
+import argparse
+from pathlib import Path
+
+from facilitator.cli.common import add_activity
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register the command."""
+    parser = sub.add_parser("demo", help="record a scripted demonstration of a game")
+    add_activity(parser)
+    parser.add_argument(
+        "--scripted", action="store_true", help="the scripted demonstrator gives the commands"
+    )
+    parser.add_argument("-o", "--output", type=Path, required=True, help="trajectory file to write")
+    parser.add_argument("--seed", type=int, default=0, help="game seed (default 0)")
+    parser.add_argument("--players", type=int, help="players (activity default)")
+    parser.add_argument(
+        "--coverage", action="store_true", help="a game in which every help situation occurs"
+    )
+    parser.add_argument(
+        "--mistakes", type=float, default=0.0, metavar="RATE", help="share of wrong commands"
+    )
+    parser.add_argument("--name", default="scripted", help="demonstrator name in the file")
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    """Record one game."""
+    from facilitator.cli.common import activity, players
+    from facilitator.demonstrators import ScriptedDemonstrator
+    from facilitator.errors import FacilitatorError
+    from facilitator.models import TrajectoryHeader
+    from facilitator.recording import TrajectoryWriter
+
+    if not args.scripted:
+        raise FacilitatorError(
+            "staff demonstrate in the teaching app: run 'facilitator teach'; "
+            "add --scripted to record the scripted demonstrator here"
+        )
+    if not 0.0 <= args.mistakes <= 1.0:
+        raise FacilitatorError(f"--mistakes must lie between 0 and 1, got {args.mistakes}")
+    chosen = activity(args.activity)
+    count = players(args.players, chosen)
+    demonstrator = ScriptedDemonstrator(
+        chosen, name=args.name, seed=args.seed, mistake_rate=args.mistakes
+    )
+    simulator = chosen.simulator()
+    observation = simulator.reset(seed=args.seed, players=count, coverage=args.coverage)
+    header = TrajectoryHeader(
+        activity=chosen.name,
+        plugin_version=chosen.version,
+        demonstrator=args.name,
+        seed=args.seed,
+        players=count,
+        coverage=args.coverage,
+    )
+    with TrajectoryWriter.create(args.output, header) as writer:
+        while not simulator.world.done:
+            command = demonstrator.decide(observation)
+            writer.append(observation, command)
+            observation = simulator.apply(command).observation
+        steps = len(writer.steps)
+    print(
+        f"recorded {steps} steps of {chosen.title} ({count} players, seed {args.seed}) "
+        f"to {args.output}"
+    )
+    return 0

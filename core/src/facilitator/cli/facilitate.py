@@ -1,0 +1,83 @@
+"""``facilitator facilitate ACTIVITY --policy FILE``: the learned policy runs simulated games."""
+
+import argparse
+from pathlib import Path
+
+from facilitator.cli.common import add_activity
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register the command."""
+    parser = sub.add_parser(
+        "facilitate", help="let a learned policy facilitate simulated games, scored as Table I"
+    )
+    add_activity(parser)
+    parser.add_argument("--policy", type=Path, required=True, help="policy JSON file")
+    parser.add_argument("--games", type=int, default=20, help="games to play (default 20)")
+    parser.add_argument("--players", type=int, help="players per game (activity default)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first game")
+    parser.add_argument("--json", type=Path, metavar="FILE", help="also write the rows as JSON")
+    return parser
+
+
+def print_table_one(rows: list, titles: dict[str, str], heading: str) -> None:
+    """Print Table I rows (``TableLine``) with behavior titles."""
+    from facilitator.cli.common import print_table
+
+    print_table(
+        heading,
+        [
+            "activity state",
+            "assistance",
+            "user activity state",
+            "expected behavior",
+            "executed",
+            "success",
+            "instances",
+        ],
+        [
+            [
+                r.activity_state,
+                r.assistance_request,
+                r.user_activity_state.replace("_", " "),
+                titles.get(r.expected_behavior, r.expected_behavior)
+                + ("" if r.listed else "  (not in Table I)"),
+                titles.get(r.executed_behavior, r.executed_behavior),
+                f"{r.success_rate:.0%}" if r.instances else "—",
+                str(r.instances),
+            ]
+            for r in rows
+        ],
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Facilitate and print Table I."""
+    from facilitator.cli.common import activity, players, positive, progress, write_json
+    from facilitator.experiments import facilitate
+    from facilitator.policy import Policy
+
+    chosen = activity(args.activity)
+    count = players(args.players, chosen)
+    games = positive(args.games, "--games")
+    policy = Policy.load(args.policy, chosen)
+    with progress("facilitating") as update:
+        steps, rate, rows = facilitate(
+            chosen, policy, games=games, players=count, seed=args.seed, progress=update
+        )
+    titles = {b.name: b.title for b in chosen.repertoire().behaviors}
+    print_table_one(
+        rows, titles, f"{games} games, {count} players, {steps} steps: {rate:.1%} as expected"
+    )
+    if args.json:
+        write_json(
+            args.json,
+            {
+                "games": games,
+                "players": count,
+                "steps": steps,
+                "success_rate": rate,
+                "rows": [r.model_dump() for r in rows],
+            },
+        )
+    return 0
