@@ -1,0 +1,158 @@
+"""The learner, the policy and its JSON file."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from facilitator.c45 import C45
+from facilitator.demonstrators import ScriptedDemonstrator, demonstrate
+from facilitator.errors import DataFileError, FacilitatorError
+from facilitator.learning import DecisionTreeLearner, learn
+from facilitator.models import Command
+from facilitator.plugins import default_host
+from facilitator.policy import Policy
+from facilitator.tree import summarise_leaves
+
+NAN = math.nan
+
+
+@pytest.fixture(scope="module")
+def bingo():
+    return default_host().activity("bingo")
+
+
+@pytest.fixture(scope="module")
+def games(bingo):
+    demonstrator = ScriptedDemonstrator(bingo, name="Tess", seed=4)
+    return [demonstrate(bingo, demonstrator, seed=40 + g, players=4) for g in range(4)]
+
+
+def fit_c45(rows, labels, thin, **kw):
+    nodes, classes = C45(thin=thin, **kw).fit(rows, labels)
+    return summarise_leaves(*nodes, classes, rows, labels)
+
+
+def test_c45_learns_a_threshold_and_a_flag() -> None:
+    rows = [[float(c), float(f)] for c in range(10) for f in (0, 1)]
+    labels = ["flagged" if f else ("high" if c >= 6 else "low") for c, f in rows]
+    tree = fit_c45(rows, labels, thin=[True, False])
+    for (c, f), label in zip(rows, labels, strict=True):
+        assert tree.majority(tree.leaf([c, f]))[0] == label
+    assert tree.majority(tree.leaf([7.5, 0.0]))[0] == "high"
+
+
+def test_a_single_odd_step_cannot_carve_out_an_interval_of_a_count() -> None:
+    rows = [[float(c)] for c in range(12)]
+    labels = ["call"] * 12
+    labels[5] = "joke"  # one wrong demonstrated step in the middle of the range
+    tree = fit_c45(rows, labels, thin=[True], confidence=None)
+    assert {tree.majority(tree.leaf(r))[0] for r in rows} == {"call"}
+    # A flag may set apart one step: a situation that occurs once is still learned.
+    rows = [[0.0]] * 11 + [[1.0]]
+    labels = ["call"] * 11 + ["greet"]
+    tree = fit_c45(rows, labels, thin=[False], confidence=None)
+    assert tree.majority(tree.leaf([1.0]))[0] == "greet"
+
+
+def test_unknown_values_follow_the_branch_they_fit() -> None:
+    rows = [[NAN, 0.0]] * 6 + [[1.0, 0.0]] * 3 + [[0.0, 0.0]] * 3
+    labels = ["front"] * 6 + ["help"] * 3 + ["leave"] * 3
+    tree = fit_c45(rows, labels, thin=[False, False])
+    assert tree.majority(tree.leaf([NAN, 0.0]))[0] == "front"
+    assert tree.majority(tree.leaf([1.0, 0.0]))[0] == "help"
+    assert tree.majority(tree.leaf([0.0, 0.0]))[0] == "leave"
+
+
+def test_tree_walk_matches_scikit_learn(bingo, games) -> None:
+    from sklearn.tree import DecisionTreeClassifier
+
+    extractor = bingo.extractor()
+    rows = [extractor.extract(s.observation) for g in games for s in g.steps]
+    labels = [s.command.behavior for g in games for s in g.steps]
+    policy = learn(games, bingo, algorithm="cart", min_count_support=0, pruning=0.0)
+    fitted = DecisionTreeClassifier(criterion="entropy", random_state=0).fit(
+        np.asarray(rows), labels
+    )
+    predicted = fitted.predict(np.asarray(rows))
+    observations = [s.observation for g in games for s in g.steps]
+    ours = [policy.decide(o).command.behavior for o in observations]
+    assert ours == list(predicted)
+
+
+@pytest.mark.parametrize("algorithm", ["c45", "cart"])
+def test_policy_reproduces_the_demonstrations(bingo, games, algorithm) -> None:
+    policy = learn(games, bingo, algorithm=algorithm)
+    for game in games:
+        for step in game.steps:
+            assert policy.decide(step.observation).command == step.command
+
+
+def test_policy_round_trips_through_json(bingo, games, tmp_path) -> None:
+    policy = learn(games, bingo)
+    path = tmp_path / "policy.json"
+    policy.save(path)
+    raw = json.loads(path.read_text())
+    assert raw["format"] == "facilitator.policy" and raw["version"] == 1
+    assert raw["activity"] == "bingo" and raw["schema_digest"] == bingo.extractor().digest
+    loaded = Policy.load(path, bingo)
+    for step in games[0].steps:
+        assert loaded.decide(step.observation) == policy.decide(step.observation)
+    assert loaded.rules() == policy.rules()
+
+
+def test_policy_refuses_another_schema_or_activity(bingo, games, tmp_path) -> None:
+    path = tmp_path / "policy.json"
+    learn(games, bingo).save(path)
+    raw = json.loads(path.read_text())
+    raw["schema_digest"] = "0123456789abcdef"
+    path.write_text(json.dumps(raw))
+    with pytest.raises(DataFileError, match="feature schema 0123456789abcdef"):
+        Policy.load(path, bingo)
+    raw["activity"] = "trivia"
+    path.write_text(json.dumps(raw))
+    with pytest.raises(DataFileError, match="for activity 'trivia', not 'bingo'"):
+        Policy.load(path, bingo)
+    path.write_text('{"format": "facilitator.policy", "activity": "bingo", "version": 1}')
+    with pytest.raises(DataFileError, match=r"policy\.json: \w+"):
+        Policy.load(path, bingo)
+    with pytest.raises(DataFileError, match="no such policy file"):
+        Policy.load(tmp_path / "missing.json", bingo)
+
+
+def test_decisions_report_support_and_unseen_situations(bingo, games) -> None:
+    policy = learn(games[:1], bingo)
+    start = games[0].steps[0].observation
+    decision = policy.decide(start)
+    assert decision.command == Command(behavior="greeting")
+    assert decision.support >= 1 and decision.purity == 1.0 and not decision.unseen
+    odd = start.model_copy(update={"calls_since_joke": 40})
+    assert policy.decide(odd).unseen and policy.decide(odd).unsure
+
+
+def test_rules_speak_plain_words_with_targets(bingo, games) -> None:
+    rules = learn(games, bingo).rules()
+    text = "\n".join(rules)
+    assert len(rules) >= 11
+    assert "Rule 1:" in text and "Celebrate" in text
+    assert "if the card beside the robot shows bingo: yes" in text
+    assert "numbers called since the last joke: more than 14" in text
+    assert "aimed at the player for whom" in text
+
+
+def test_learner_follows_estimator_conventions_and_checks_its_input(bingo, games) -> None:
+    learner = DecisionTreeLearner(confidence=0.5)
+    assert learner.get_params()["confidence"] == 0.5
+    assert learner.set_params(min_count_support=3) is learner
+    assert learner.fit(games, bingo) is learner and isinstance(learner.policy_, Policy)
+    assert learner.policy_.document.training.learner["min_count_support"] == 3
+    with pytest.raises(FacilitatorError, match="no demonstrated steps"):
+        learn([], bingo)
+    bad = games[0].model_copy(
+        update={
+            "steps": (games[0].steps[0].model_copy(update={"command": Command(behavior="dance")}),)
+        }
+    )
+    with pytest.raises(FacilitatorError, match="does not know: dance"):
+        learn([bad], bingo)
