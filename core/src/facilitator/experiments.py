@@ -101,6 +101,7 @@ class Scenario1(FrozenModel):
     players: int
     seeds: int
     max_games: int
+    mistake_rate: float
     held_out_games: int
     held_out_observations: int
     demos_to_correct: DemosToCorrect
@@ -123,16 +124,22 @@ def scenario1(
     seeds: int = 10,
     max_games: int = 6,
     players: int | None = None,
+    mistake_rate: float = 0.0,
     progress: Progress | None = None,
 ) -> Scenario1:
-    """Policy correctness after 1..``max_games`` random and coverage games, for each seed."""
+    """Policy correctness after 1..``max_games`` random and coverage games, for each seed.
+
+    With ``mistake_rate`` the demonstrators give a wrong command at that rate.
+    """
     players = players or activity.default_players
     held = HeldOut(activity, games=HELD_OUT_GAMES, players=players, seed=seed)
     scores: dict[str, list[list[float]]] = {"random": [], "coverage": []}
     total, done = 2 * seeds * max_games, 0
     for kind in scores:
         for s in range(seeds):
-            demonstrator = ScriptedDemonstrator(activity, name=f"demonstrator-{s}", seed=seed + s)
+            demonstrator = ScriptedDemonstrator(
+                activity, name=f"demonstrator-{s}", seed=seed + s, mistake_rate=mistake_rate
+            )
             games = _games(
                 activity,
                 demonstrator,
@@ -167,6 +174,7 @@ def scenario1(
         players=players,
         seeds=seeds,
         max_games=max_games,
+        mistake_rate=mistake_rate,
         held_out_games=HELD_OUT_GAMES,
         held_out_observations=len(held),
         demos_to_correct=DemosToCorrect(

@@ -27,6 +27,13 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "(3); scenario 3: games facilitated (20)",
     )
     parser.add_argument("--players", type=int, help="players per game (activity default)")
+    parser.add_argument(
+        "--mistakes",
+        type=float,
+        default=0.0,
+        metavar="RATE",
+        help="scenario 1: share of demonstrated steps that are wrong (default 0)",
+    )
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write the figures as JSON")
     return parser
 
@@ -35,14 +42,24 @@ def run(args: argparse.Namespace) -> int:
     """Run one scenario and print its figures."""
     from facilitator import experiments
     from facilitator.cli.common import activity, players, positive, progress, write_json
+    from facilitator.errors import FacilitatorError
 
     chosen = activity(args.activity)
     count = players(args.players, chosen)
+    if not 0.0 <= args.mistakes < 1.0:
+        raise FacilitatorError(f"--mistakes must lie in [0, 1), got {args.mistakes}")
+    if args.mistakes and args.scenario != 1:
+        raise FacilitatorError("--mistakes applies to scenario 1 only")
     games = positive(args.games or _DEFAULT_GAMES[args.scenario], "--games")
     with progress(f"scenario {args.scenario}") as update:
         if args.scenario == 1:
             result = experiments.scenario1(
-                chosen, seed=args.seed, max_games=games, players=count, progress=update
+                chosen,
+                seed=args.seed,
+                max_games=games,
+                players=count,
+                mistake_rate=args.mistakes,
+                progress=update,
             )
         elif args.scenario == 2:
             result = experiments.scenario2(
@@ -64,7 +81,8 @@ def _show(result, activity) -> None:
     if result.scenario == 1:
         print_table(
             f"Scenario 1: correctness on {result.held_out_observations} observations of "
-            f"{result.held_out_games} held-out games ({result.seeds} demonstrator seeds)",
+            f"{result.held_out_games} held-out games ({result.seeds} demonstrator seeds, "
+            f"{result.mistake_rate:.0%} wrong steps)",
             ["games", "random: median", "random: worst", "coverage: median", "coverage: worst"],
             [
                 [
