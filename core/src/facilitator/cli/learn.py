@@ -38,8 +38,9 @@ def run(args: argparse.Namespace) -> int:
     policy = learn(trajectories, chosen, algorithm=args.algorithm)
     policy.save(args.output)
     steps = sum(len(t) for t in trajectories)
+    count = len(trajectories)
     print(
-        f"learned {len(policy.rules())} rules for {chosen.title} from {len(trajectories)} "
-        f"demonstrations ({steps} steps) → {args.output}"
+        f"learned {len(policy.rules())} rules for {chosen.title} from {count} "
+        f"demonstration{'s' if count != 1 else ''} ({steps} steps) → {args.output}"
     )
     return 0

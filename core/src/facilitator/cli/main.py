@@ -7,6 +7,7 @@ import heavy libraries (scikit-learn, OpenCV, pocketsphinx, Textual) inside ``ru
 import argparse
 import importlib
 import sys
+import warnings
 from collections.abc import Sequence
 
 from facilitator import __version__
@@ -40,8 +41,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _warn(message, category, filename, lineno, file=None, line=None) -> None:
+    """Warnings reach the user as one line each, without source context."""
+    print(f"facilitator: warning: {message}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the process exit code."""
+    warnings.showwarning = _warn
     parser = build_parser()
     args = parser.parse_args(argv)
     if not hasattr(args, "run"):
