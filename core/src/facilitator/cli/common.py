@@ -6,9 +6,12 @@ import sys
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from facilitator.activity import Activity
 from facilitator.errors import FacilitatorError
+
+if TYPE_CHECKING:  # the models load only when a command runs, keeping --help fast
+    from facilitator.activity import Activity
 
 
 def add_activity(parser: argparse.ArgumentParser) -> None:
@@ -16,14 +19,14 @@ def add_activity(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("activity", metavar="ACTIVITY", help="an installed activity, e.g. bingo")
 
 
-def activity(name: str) -> Activity:
+def activity(name: str) -> "Activity":
     """The installed activity ``name``, or one clear error."""
     from facilitator.plugins import default_host
 
     return default_host().activity(name)
 
 
-def players(value: int | None, activity: Activity) -> int:
+def players(value: int | None, activity: "Activity") -> int:
     """A checked player count; the activity's default when not given."""
     if value is None:
         return activity.default_players
