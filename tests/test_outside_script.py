@@ -157,16 +157,26 @@ def _shape(text: str) -> list[str]:
     return [re.sub(r"\d+(\.\d+)?", "#", line) for line in text.splitlines()]
 
 
-API_EXAMPLES = EXAMPLE.findall(API_DOC.read_text(encoding="utf-8"))
+#: Pages whose example scripts are run: each ```python block followed by "prints" and its output.
+PAGES = ("api.md", "trajectories.md", "learning.md", "plugins.md", "bingo.md")
+EXAMPLES = [
+    pytest.param(code, printed, id=f"{page}:{number}")
+    for page in PAGES
+    if (ROOT / "docs" / page).exists()
+    for number, (code, printed) in enumerate(
+        EXAMPLE.findall((ROOT / "docs" / page).read_text(encoding="utf-8")), start=1
+    )
+]
 
 
-def test_the_api_page_has_examples() -> None:
-    assert len(API_EXAMPLES) >= 8
-    assert len(API_EXAMPLES) == API_DOC.read_text(encoding="utf-8").count("```python\n")
+def test_the_api_page_shows_every_example_with_its_output() -> None:
+    text = API_DOC.read_text(encoding="utf-8")
+    assert len(EXAMPLE.findall(text)) >= 8
+    assert len(EXAMPLE.findall(text)) == text.count("```python\n")
 
 
-@pytest.mark.parametrize("code, printed", API_EXAMPLES, ids=lambda v: v.split("\n")[0][:40])
-def test_api_examples_print_what_the_page_says(tmp_path: Path, code: str, printed: str) -> None:
+@pytest.mark.parametrize("code, printed", EXAMPLES)
+def test_doc_examples_print_what_the_page_says(tmp_path: Path, code: str, printed: str) -> None:
     result = subprocess.run(
         [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300
     )
