@@ -29,3 +29,16 @@ def facilitator_register_activities(register: Callable[[Activity], None]) -> Non
 @hookspec
 def facilitator_register_robot_backends(register: Callable[[str, Callable[[], object]], None]) -> None:
     """Register robot backends by calling ``register(name, factory)``; the simulator is built in."""
+
+
+# --- teaching app: what a plugin shows staff ------------------------------------------------
+
+
+@hookspec
+def facilitator_register_panels(register: Callable[[str, Callable[[], object]], None]) -> None:
+    """Register teaching-app panels by calling ``register(activity_name, factory)``.
+
+    ``factory()`` returns a :class:`facilitator.tui.widgets.panel.ActivityPanel` (a Textual
+    widget showing the activity's own state). Import Textual inside the factory, never in the
+    hook, so that ``facilitator --help`` and the models stay free of it.
+    """

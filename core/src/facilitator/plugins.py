@@ -42,14 +42,17 @@ class PluginHost:
         # gathered anew (after ``register``), so they are kept apart from load failures.
         self._activity_failures: list[PluginFailure] = []
         self._backend_failures: list[PluginFailure] = []
+        self._panel_failures: list[PluginFailure] = []
         self._activities: dict[str, Activity] | None = None
         self._backends: dict[str, Callable[[], object]] | None = None
+        self._panels: dict[str, Callable[[], object]] | None = None
 
     def register(self, plugin: object, name: str | None = None) -> None:
         """Register a plugin object directly (tests, embedding scripts)."""
         self._pm.register(plugin, name=name)
         self._activities = None
         self._backends = None
+        self._panels = None
 
     def _ensure_loaded(self) -> None:
         if self._loaded:
@@ -74,7 +77,13 @@ class PluginHost:
         """Plugins that failed to load or to register their activities or backends."""
         self.activities()
         self.robot_backends()
-        return (*self._failures, *self._activity_failures, *self._backend_failures)
+        self.panels()
+        return (
+            *self._failures,
+            *self._activity_failures,
+            *self._backend_failures,
+            *self._panel_failures,
+        )
 
     def activities(self) -> dict[str, Activity]:
         """Installed activities by name, in the order plugins registered them."""
@@ -136,6 +145,29 @@ class PluginHost:
                     failed.append(PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}"))
             self._backends, self._backend_failures = found, failed
         return dict(self._backends)
+
+    def panels(self) -> dict[str, Callable[[], object]]:
+        """Teaching-app panel factories by activity name (see ``facilitator_register_panels``).
+
+        Registering imports nothing heavy; a factory imports Textual only when it is called.
+        """
+        self._ensure_loaded()
+        if self._panels is None:
+            found: dict[str, Callable[[], object]] = {}
+            failed: list[PluginFailure] = []
+
+            def register(activity_name: str, factory: Callable[[], object]) -> None:
+                if not callable(factory):
+                    raise TypeError(f"the panel for {activity_name!r} is not callable")
+                found[activity_name] = factory
+
+            for impl in self._pm.hook.facilitator_register_panels.get_hookimpls():
+                try:
+                    impl.function(register=register)
+                except Exception as exc:
+                    failed.append(PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}"))
+            self._panels, self._panel_failures = found, failed
+        return dict(self._panels)
 
 
 _default_host: PluginHost | None = None

@@ -15,6 +15,7 @@ from facilitator.errors import FacilitatorError
 
 #: Sub-command modules in the order ``--help`` lists them. Each has ``add_parser`` and ``run``.
 COMMANDS = (
+    "teach",
     "activities",
     "behaviors",
     "experiment",

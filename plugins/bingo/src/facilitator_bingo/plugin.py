@@ -1,4 +1,4 @@
-"""The entry point: registers the Bingo activity with facilitator."""
+"""The entry point: registers the Bingo activity (and its teaching-app panel) with facilitator."""
 
 from collections.abc import Callable
 
@@ -12,3 +12,16 @@ def facilitator_register_activities(register: Callable[[Activity], None]) -> Non
     from facilitator_bingo.activity import BingoActivity
 
     register(BingoActivity())
+
+
+def _panel() -> object:
+    # Textual is imported here, when the teaching app builds the panel, not at plugin load.
+    from facilitator_bingo.panel import make_panel
+
+    return make_panel()
+
+
+@hookimpl
+def facilitator_register_panels(register: Callable[[str, Callable[[], object]], None]) -> None:
+    """Supply Bingo's panel for the teaching app: called numbers and the players' cards."""
+    register("bingo", _panel)

@@ -1,0 +1,169 @@
+"""The teaching app: pick an activity, demonstrate games, teach the robot, watch it facilitate.
+
+The app itself only switches between screens and keeps the :class:`ActivitySession` they
+share; each screen lives in :mod:`facilitator.tui.screens`.
+"""
+
+from pathlib import Path
+from typing import ClassVar
+
+from textual.app import App
+from textual.binding import Binding, BindingType
+from textual.screen import ModalScreen
+
+from facilitator.errors import FacilitatorError
+from facilitator.plugins import PluginHost, default_host
+from facilitator.tui.datafolder import ActivityFolder, Recording
+from facilitator.tui.demonstration import SessionSettings
+from facilitator.tui.screens.demonstrate import DemonstrateScreen
+from facilitator.tui.screens.dialogs import ConfirmDialog
+from facilitator.tui.screens.help import HelpScreen, sections_for
+from facilitator.tui.screens.picker import PickerScreen
+from facilitator.tui.screens.setup import SetupScreen
+from facilitator.tui.screens.teach import TeachScreen
+from facilitator.tui.screens.watch import WatchScreen
+from facilitator.tui.session import ActivitySession, StartOptions
+
+
+class TeachingApp(App[None]):
+    """Staff demonstrate, teach and watch an installed activity."""
+
+    CSS_PATH = "app.tcss"
+    TITLE = "facilitator"
+    ENABLE_COMMAND_PALETTE = False
+    HORIZONTAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-narrow"), (110, "-wide")]
+    VERTICAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-short"), (32, "-tall")]
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("f1,question_mark", "help", "Help"),
+        Binding("f2", "show('demonstrate')", "Demonstrate"),
+        Binding("f3", "show('teach')", "Teach"),
+        Binding("f4", "show('watch')", "Watch"),
+        Binding("ctrl+q", "quit", "Quit"),
+    ]
+
+    def __init__(
+        self,
+        activity: str | None = None,
+        *,
+        data_root: Path,
+        options: StartOptions | None = None,
+        voice: object | None = None,
+        host: PluginHost | None = None,
+    ) -> None:
+        super().__init__()
+        self.activity_name = activity
+        self.data_root = Path(data_root)
+        self.options = options or StartOptions()
+        #: Listens for one spoken command; None when no voice input is available.
+        self.voice = voice
+        self.host = host or default_host()
+        self.session: ActivitySession | None = None
+
+    def on_mount(self) -> None:
+        if self.activity_name is not None:
+            self.open_activity(self.activity_name)
+        else:
+            self.push_screen(PickerScreen(self.host.activities()))
+
+    # --- opening an activity ----------------------------------------------------------------
+
+    def open_activity(self, name: str) -> None:
+        """Make ``name`` the activity being taught; offer to resume an unfinished game."""
+        activity = self.host.activity(name)
+        folder = ActivityFolder(self.data_root, activity)
+        session = ActivitySession(activity, folder, self.options, self.host.panels())
+        try:
+            session.policy = folder.load_policy()
+        except FacilitatorError as exc:
+            self.notify(f"{exc}; learn the policy again in the Teach screen", severity="error")
+        self.session = session
+        for screen_name, screen in (("teach", TeachScreen), ("watch", WatchScreen)):
+            if self.is_screen_installed(screen_name):
+                self.uninstall_screen(screen_name)
+            self.install_screen(screen(session), screen_name)
+        unfinished = folder.unfinished()
+        if unfinished:
+            self._offer_resume(unfinished[-1])
+        else:
+            self.new_game()
+
+    def _offer_resume(self, recording: Recording) -> None:
+        header = recording.header
+        assert header is not None
+        game = "coverage" if header.coverage else "random"
+        self._replace_top(
+            ConfirmDialog(
+                "Unfinished demonstration",
+                f"A {game} game by {header.demonstrator} (seed {header.seed}) stopped after "
+                f"{recording.steps} steps. Resume it?",
+                f"{recording.path.name} · n sets up a new game; the file stays in the data folder",
+            ),
+            lambda yes: self._resume(recording) if yes else self.new_game(),
+        )
+
+    def _resume(self, recording: Recording) -> None:
+        assert self.session is not None
+        try:
+            self.session.resume(recording.path)
+        except FacilitatorError as exc:
+            self.notify(str(exc), severity="error", timeout=10)
+            self.new_game()
+            return
+        self._show_demonstration()
+
+    def new_game(self) -> None:
+        """Go to the set-up of a new game."""
+        assert self.session is not None
+        self._replace_top(SetupScreen(self.session))
+
+    def start_demonstration(self, settings: SessionSettings, guided: bool) -> None:
+        """Begin demonstrating a game set up with ``settings``."""
+        assert self.session is not None
+        self.session.start(settings, guided)
+        self._show_demonstration()
+
+    def _show_demonstration(self) -> None:
+        if self.is_screen_installed("demonstrate"):
+            old = self.get_screen("demonstrate")
+            if old not in self.screen_stack:
+                self.uninstall_screen("demonstrate")
+                old.remove()
+        if not self.is_screen_installed("demonstrate"):
+            self.install_screen(DemonstrateScreen(self.session), "demonstrate")
+        self._replace_top("demonstrate")
+
+    def _replace_top(self, screen, callback=None) -> None:
+        """Show ``screen`` instead of the current one; a dialog (with ``callback``) goes on top."""
+        main_on_top = len(self.screen_stack) > 1 and not isinstance(self.screen, ModalScreen)
+        if callback is not None or not main_on_top:
+            self.push_screen(screen, callback)
+        else:
+            self.switch_screen(screen)
+
+    # --- moving around ----------------------------------------------------------------------
+
+    def action_show(self, name: str) -> None:
+        """Go to the Demonstrate, Teach or Watch screen."""
+        if self.session is None or isinstance(self.screen, ModalScreen):
+            return
+        if name == "demonstrate" and not self.is_screen_installed("demonstrate"):
+            if not isinstance(self.screen, SetupScreen):
+                self.new_game()
+            return
+        self._replace_top(name)
+
+    def action_help(self) -> None:
+        """Show every key."""
+        if isinstance(self.screen, HelpScreen):
+            return
+        keys = None
+        if self.session is not None:
+            titles = {n: self.session.repertoire.get(n).title for n in self.session.keys}
+            keys = {titles[n]: k for n, k in self.session.keys.items()}
+        has_truth = True
+        self.push_screen(HelpScreen(sections_for(self.BINDINGS, self.screen, keys), has_truth))
+
+    def on_unmount(self) -> None:
+        # Closing leaves an unfinished game resumable: every step is already on disk.
+        if self.session is not None:
+            self.session.close()

@@ -1,0 +1,230 @@
+"""One game demonstrated in the activity simulator and recorded as it goes.
+
+Every command is written to the trajectory file (and forced to disk) before the simulator
+performs it, so a crash, a closed terminal or a killed process loses nothing but the step in
+progress. Undo and resume rely on the simulator's determinism: the same seed gives the same
+game whatever commands are applied, so replaying the recorded commands rebuilds the world.
+"""
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from facilitator.activity import Activity, StepResult
+from facilitator.errors import FacilitatorError
+from facilitator.models import (
+    Command,
+    Event,
+    FrozenModel,
+    Observation,
+    Step,
+    Trajectory,
+    TrajectoryHeader,
+    WorldState,
+)
+from facilitator.recording import TrajectoryWriter
+from facilitator.tui.datafolder import ActivityFolder
+
+
+class SessionSettings(FrozenModel):
+    """What staff set before a game: who demonstrates, how many players, which game."""
+
+    demonstrator: str = "staff"
+    players: int
+    names: tuple[str, ...] | None = None
+    coverage: bool = False
+    seed: int
+
+
+@dataclass(frozen=True)
+class LogEntry:
+    """A demonstrated step as the log shows it: the command and what it made happen."""
+
+    index: int
+    command: Command
+    events: tuple[Event, ...] = field(default=())
+
+
+class Demonstration:
+    """A game in the simulator, driven by staff commands and recorded step by step.
+
+    The trajectory file is created with the first command, so a session left before any
+    command leaves no empty file behind.
+    """
+
+    def __init__(self, activity: Activity, folder: ActivityFolder, settings: SessionSettings):
+        self.activity = activity
+        self.folder = folder
+        self.settings = settings
+        self.repertoire = activity.repertoire()
+        self.simulator = activity.simulator()
+        self.observation: Observation = self._reset()
+        self.log: list[LogEntry] = []
+        self._writer: TrajectoryWriter | None = None
+        self._finished: Trajectory | None = None
+        self._finished_path: Path | None = None
+
+    # --- opening ----------------------------------------------------------------------------
+
+    @classmethod
+    def resume(cls, activity: Activity, folder: ActivityFolder, path: Path) -> "Demonstration":
+        """Carry on an unfinished demonstration: reopen its file and replay its steps."""
+        writer = TrajectoryWriter.resume(path, activity.observation_type)
+        try:
+            header = writer.header
+            steps = writer.steps
+            names = tuple(u.name for u in steps[0].observation.users) if steps else None
+            settings = SessionSettings(
+                demonstrator=header.demonstrator,
+                players=header.players,
+                names=names,
+                coverage=header.coverage,
+                seed=header.seed,
+            )
+            demo = cls(activity, folder, settings)
+            demo._replay(steps)
+        except BaseException:
+            writer.close()
+            raise
+        demo._writer = writer
+        return demo
+
+    def _reset(self) -> Observation:
+        s = self.settings
+        return self.simulator.reset(
+            seed=s.seed,
+            players=s.players,
+            names=list(s.names) if s.names else None,
+            coverage=s.coverage,
+        )
+
+    def _replay(self, steps: Sequence[Step]) -> None:
+        """Rebuild the game from recorded steps, checking the simulator still agrees."""
+        self.observation = self._reset()
+        self.log = []
+        for step in steps:
+            if step.observation != self.observation:
+                raise FacilitatorError(
+                    f"step {step.index}: the simulator no longer shows what was recorded (the "
+                    f"{self.activity.name} plugin changed since); start a new demonstration"
+                )
+            result = self.simulator.apply(step.command)
+            self.log.append(LogEntry(step.index, step.command, result.events))
+            self.observation = result.observation
+
+    # --- state ------------------------------------------------------------------------------
+
+    @property
+    def world(self) -> WorldState:
+        """The simulator's ground truth, including what the robot cannot see."""
+        return self.simulator.world
+
+    @property
+    def steps(self) -> tuple[Step, ...]:
+        """The steps recorded so far."""
+        if self._finished is not None:
+            return self._finished.steps
+        return () if self._writer is None else self._writer.steps
+
+    @property
+    def done(self) -> bool:
+        """True once the activity has ended."""
+        return self.observation.done
+
+    @property
+    def finished(self) -> bool:
+        """True once the demonstration was saved as complete."""
+        return self._finished is not None
+
+    @property
+    def path(self) -> Path | None:
+        """The trajectory file, once the first command created it."""
+        if self._writer is not None:
+            return self._writer.path
+        return None if self._finished is None else self._finished_path
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The demonstration so far (complete once finished)."""
+        if self._finished is not None:
+            return self._finished
+        if self._writer is not None:
+            return self._writer.trajectory
+        return Trajectory(header=self._header(), steps=(), complete=False)
+
+    def _header(self) -> TrajectoryHeader:
+        s = self.settings
+        return TrajectoryHeader(
+            activity=self.activity.name,
+            plugin_version=self.activity.version,
+            demonstrator=s.demonstrator,
+            seed=s.seed,
+            players=s.players,
+            coverage=s.coverage,
+        )
+
+    # --- commands ---------------------------------------------------------------------------
+
+    def check(self, command: Command) -> None:
+        """Raise one clear error if ``command`` cannot be given now."""
+        if self._finished is not None:
+            raise FacilitatorError("this demonstration is saved; start a new game to go on")
+        if self.done:
+            raise FacilitatorError("the game has ended; save it or undo the last step")
+        if command.behavior not in self.repertoire.names:
+            raise FacilitatorError(
+                f"unknown behavior {command.behavior!r}; known: {', '.join(self.repertoire.names)}"
+            )
+        behavior = self.repertoire.get(command.behavior)
+        ids = self.observation.user_ids
+        if behavior.target == "user" and command.target not in ids:
+            raise FacilitatorError(f"{behavior.title} needs a player: one of {', '.join(ids)}")
+        if behavior.target == "none" and command.target is not None:
+            raise FacilitatorError(f"{behavior.title} is not aimed at a player")
+
+    def give(self, command: Command) -> StepResult:
+        """Record ``command`` for the current observation, then perform it."""
+        self.check(command)
+        writer = self._open_writer()
+        step = writer.append(self.observation, command)
+        try:
+            result = self.simulator.apply(command)
+        except BaseException:
+            writer.undo()  # the file must not keep a step the simulator refused
+            raise
+        self.log.append(LogEntry(step.index, command, result.events))
+        self.observation = result.observation
+        return result
+
+    def undo(self) -> Step:
+        """Take back the last step: an undo line in the file, and the game replayed without it."""
+        if self._finished is not None:
+            raise FacilitatorError("this demonstration is saved; it can no longer be changed")
+        if self._writer is None or not self._writer.steps:
+            raise FacilitatorError("nothing to undo yet")
+        last = self._writer.undo()
+        self._replay(self._writer.steps)
+        return last
+
+    def finish(self) -> Trajectory:
+        """Save the demonstration as complete (its end line) and close the file."""
+        if self._finished is not None:
+            return self._finished
+        if self._writer is None:
+            raise FacilitatorError("nothing to save: no command was given")
+        self._finished_path = self._writer.path
+        self._finished = self._writer.finish()
+        self._writer = None
+        return self._finished
+
+    def close(self) -> None:
+        """Stop recording without an end line, so the game can be resumed later."""
+        if self._writer is not None:
+            self._writer.close()
+
+    def _open_writer(self) -> TrajectoryWriter:
+        if self._writer is None:
+            self.folder.ensure()
+            header = self._header()
+            self._writer = TrajectoryWriter.create(self.folder.new_trajectory_path(header), header)
+        return self._writer

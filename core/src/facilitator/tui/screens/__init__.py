@@ -1,0 +1,1 @@
+"""Screens of the teaching app: picker, set-up, Demonstrate, Teach, Watch, help and dialogs."""

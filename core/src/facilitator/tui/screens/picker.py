@@ -1,0 +1,51 @@
+"""The activity picker, shown when ``facilitator teach`` is run without an activity."""
+
+from textual.app import ComposeResult
+from textual.content import Content
+from textual.screen import Screen
+from textual.widgets import Footer, Header, OptionList, Static
+from textual.widgets.option_list import Option
+
+from facilitator.activity import Activity
+
+
+class PickerScreen(Screen[None]):
+    """Choose which installed activity to teach."""
+
+    AUTO_FOCUS = "OptionList"
+
+    def __init__(self, activities: dict[str, Activity]) -> None:
+        super().__init__()
+        self.activities = activities
+
+    def compose(self) -> ComposeResult:
+        yield Header()
+        yield Static("Which activity do you want to teach the robot?", id="intro")
+        options = [
+            Option(
+                Content.assemble((a.title, "bold"), "\n", (a.summary, "$foreground-muted")),
+                id=name,
+            )
+            for name, a in self.activities.items()
+        ]
+        yield OptionList(*options, id="activities")
+        yield Static(
+            Content.assemble(
+                ("↑↓", "bold reverse"),
+                " choose   ",
+                ("Enter", "bold reverse"),
+                " open   ",
+                ("F1", "bold reverse"),
+                " help",
+            ),
+            id="hint",
+        )
+        yield Footer(compact=True)
+
+    def on_mount(self) -> None:
+        self.title = "facilitator"
+        self.sub_title = "choose an activity"
+
+    def on_option_list_option_selected(self, event: OptionList.OptionSelected) -> None:
+        assert event.option.id is not None
+        self.app.open_activity(event.option.id)  # type: ignore[attr-defined]

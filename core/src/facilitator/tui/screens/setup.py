@@ -1,0 +1,149 @@
+"""Session set-up: who demonstrates, how many players (and their names), which game, the seed."""
+
+from typing import ClassVar
+
+from textual.app import ComposeResult
+from textual.binding import Binding, BindingType
+from textual.containers import Grid, Vertical
+from textual.content import Content
+from textual.screen import Screen
+from textual.widgets import (
+    Button,
+    Checkbox,
+    Footer,
+    Header,
+    Input,
+    Label,
+    RadioButton,
+    RadioSet,
+    Static,
+)
+
+from facilitator.errors import FacilitatorError
+from facilitator.tui.demonstration import SessionSettings
+from facilitator.tui.session import ActivitySession, new_seed
+
+
+def read_settings(
+    demonstrator: str, players: str, names: str, coverage: bool, seed: str
+) -> SessionSettings:
+    """Checked settings from the form's text; one clear error naming the field otherwise."""
+    try:
+        count = int(players)
+    except ValueError:
+        raise FacilitatorError(
+            f"Players: {players.strip()!r} is not a number; type e.g. 4"
+        ) from None
+    if not 1 <= count <= 12:
+        raise FacilitatorError(f"Players: {count} is out of range; choose 1 to 12")
+    given = tuple(n.strip() for n in names.split(",") if n.strip())
+    if given and len(given) != count:
+        raise FacilitatorError(
+            f"Names: {len(given)} names for {count} players; give one per player, or none"
+        )
+    if len(set(n.lower() for n in given)) != len(given):
+        raise FacilitatorError("Names: two players share a name; make them different")
+    try:
+        number = int(seed)
+    except ValueError:
+        raise FacilitatorError(f"Seed: {seed.strip()!r} is not a whole number") from None
+    if number < 0:
+        raise FacilitatorError("Seed: must be 0 or more")
+    return SessionSettings(
+        demonstrator=demonstrator.strip() or "staff",
+        players=count,
+        names=given or None,
+        coverage=coverage,
+        seed=number,
+    )
+
+
+class SetupScreen(Screen[None]):
+    """The form staff fill in before demonstrating a game."""
+
+    AUTO_FOCUS = "#players"
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("ctrl+s", "start", "Start the game"),
+        Binding("ctrl+r", "reseed", "New seed"),
+    ]
+
+    def __init__(self, session: ActivitySession) -> None:
+        super().__init__()
+        self.session = session
+        self.initial = session.settings()
+
+    def compose(self) -> ComposeResult:
+        s = self.initial
+        yield Header()
+        with Vertical(id="form") as form:
+            form.border_title = f"New {self.session.activity.title} game"
+            with Grid(id="fields"):
+                yield Label("Players")
+                yield Input(str(s.players), id="players", type="integer")
+                yield Label("Names")
+                yield Input(
+                    ", ".join(s.names or ()),
+                    id="names",
+                    placeholder="optional: Mary, John, … (one per player)",
+                )
+                yield Label("Game")
+                with RadioSet(id="game"):
+                    yield RadioButton("Random game", value=not s.coverage, id="random")
+                    yield RadioButton(
+                        "Coverage game (every situation occurs)", value=s.coverage, id="coverage"
+                    )
+                yield Label("Seed")
+                yield Input(str(s.seed), id="seed", type="integer")
+                yield Label("Your name")
+                yield Input(s.demonstrator, id="demonstrator")
+                yield Label("Guidance")
+                yield Checkbox(
+                    "Propose commands from what the robot learned so far",
+                    value=self.session.options.guided,
+                    id="guided",
+                )
+            yield Static("", id="error")
+            yield Button("Start the game", id="start", variant="primary")
+            yield Static(
+                Content.assemble(
+                    ("Tab", "bold reverse"),
+                    " next field  ",
+                    ("Enter", "bold reverse"),
+                    " start  ",
+                    ("ctrl+r", "bold reverse"),
+                    " new seed",
+                ),
+                id="hint",
+            )
+        yield Footer(compact=True)
+
+    def on_mount(self) -> None:
+        self.title = self.session.activity.title
+        self.sub_title = "set up a game"
+
+    def on_input_submitted(self) -> None:
+        self.action_start()
+
+    def on_button_pressed(self, event: Button.Pressed) -> None:
+        if event.button.id == "start":
+            self.action_start()
+
+    def action_reseed(self) -> None:
+        """Draw a new random seed."""
+        self.query_one("#seed", Input).value = str(new_seed())
+
+    def action_start(self) -> None:
+        """Check the form and start demonstrating."""
+        try:
+            settings = read_settings(
+                self.query_one("#demonstrator", Input).value,
+                self.query_one("#players", Input).value,
+                self.query_one("#names", Input).value,
+                self.query_one("#coverage", RadioButton).value,
+                self.query_one("#seed", Input).value,
+            )
+        except FacilitatorError as exc:
+            self.query_one("#error", Static).update(Content.styled(str(exc), "bold $text-error"))
+            return
+        guided = self.query_one("#guided", Checkbox).value
+        self.app.start_demonstration(settings, guided)  # type: ignore[attr-defined]

@@ -1,0 +1,214 @@
+"""The Watch screen: the robot facilitates simulated games with the learned policy.
+
+Step, play, pause and speed; the Table I tally grows live, and decisions the policy is unsure
+of (a situation the demonstrations never showed, thin or mixed support) are highlighted.
+"""
+
+from typing import ClassVar
+
+from textual.app import ComposeResult
+from textual.binding import Binding, BindingType
+from textual.containers import Horizontal
+from textual.content import Content
+from textual.screen import Screen
+from textual.timer import Timer
+from textual.widgets import Footer, Header, Static
+
+from facilitator.tui.screens.teach import EVALUATION_SEED
+from facilitator.tui.session import ActivitySession
+from facilitator.tui.watching import Watched, WatchRun
+from facilitator.tui.widgets.panel import panel_for
+from facilitator.tui.widgets.room import RoomView
+from facilitator.tui.widgets.steplog import StepLog
+from facilitator.tui.widgets.tally import TallyTable
+
+SPEEDS = (1, 2, 5, 10, 20, 50, 100, 200)
+#: The screen redraws at most this often; faster speeds play several steps per frame.
+FRAME = 1 / 20
+GAMES = 20
+
+
+class WatchScreen(Screen[None]):
+    """Watch the learned policy run games; check it step by step."""
+
+    AUTO_FOCUS = None
+    BINDINGS: ClassVar[list[BindingType]] = [
+        Binding("space", "play_pause", "Play/pause"),
+        Binding("s,right", "step", "Step"),
+        Binding("plus,equals_sign", "faster", "Faster"),
+        Binding("minus", "slower", "Slower"),
+        Binding("r", "restart", "Restart"),
+    ]
+
+    def __init__(self, session: ActivitySession) -> None:
+        super().__init__()
+        self.session = session
+        self.runner: WatchRun | None = None
+        self.policy = None
+        self.speed = SPEEDS[3]
+        self.timer: Timer | None = None
+        self.last: Watched | None = None
+
+    def compose(self) -> ComposeResult:
+        s = self.session
+        yield Header()
+        with Horizontal(id="top"):
+            room = RoomView(id="room")
+            room.border_title = "Room · the robot on its own"
+            yield room
+            panel = panel_for(s.activity, s.panel_factories)
+            panel.id = "panel"
+            panel.border_title = s.activity.title
+            yield panel
+        with Horizontal(id="bottom"):
+            tally = TallyTable(s.repertoire, id="tally")
+            tally.border_title = "Table I so far"
+            tally.can_focus = False
+            yield tally
+            log = StepLog(id="decisions")
+            log.border_title = "Decisions"
+            yield log
+        yield Static(id="watch-status")
+        yield Footer(compact=True)
+
+    def on_mount(self) -> None:
+        self.title = f"{self.session.activity.title} · Watch"
+        self.restart_if_new()
+        self._status()
+
+    def on_screen_resume(self) -> None:
+        self.restart_if_new()
+
+    def on_screen_suspend(self) -> None:
+        self._stop()
+
+    def restart_if_new(self) -> None:
+        """Start over when a policy was learned since the last run."""
+        if self.session.policy is not self.policy:
+            self.action_restart()
+
+    # --- control ----------------------------------------------------------------------------
+
+    def action_restart(self) -> None:
+        """Start the games again from the first one."""
+        self._stop()
+        self.policy = self.session.policy
+        self.query_one("#decisions", StepLog).clear()
+        if self.policy is None:
+            self.runner = None
+            self._status()
+            return
+        a = self.session.activity
+        self.runner = WatchRun(
+            a, self.policy, games=GAMES, players=a.default_players, seed=EVALUATION_SEED
+        )
+        self.last = None
+        self._draw()
+
+    def action_play_pause(self) -> None:
+        """Play the games, or pause them."""
+        if self.timer is not None:
+            self._stop()
+        elif self.runner is not None and not self.runner.finished:
+            self.timer = self.set_interval(max(FRAME, 1 / self.speed), self._tick)
+        self._status()
+
+    def action_step(self) -> None:
+        """Play one step (pauses first)."""
+        self._stop()
+        self._advance(1)
+
+    def action_faster(self) -> None:
+        """Play faster."""
+        self._set_speed(min(len(SPEEDS) - 1, SPEEDS.index(self.speed) + 1))
+
+    def action_slower(self) -> None:
+        """Play slower."""
+        self._set_speed(max(0, SPEEDS.index(self.speed) - 1))
+
+    def _set_speed(self, index: int) -> None:
+        self.speed = SPEEDS[index]
+        if self.timer is not None:
+            self._stop()
+            self.action_play_pause()
+        self._status()
+
+    def _stop(self) -> None:
+        if self.timer is not None:
+            self.timer.stop()
+            self.timer = None
+
+    def _tick(self) -> None:
+        self._advance(max(1, round(self.speed * FRAME)))
+
+    def _advance(self, steps: int) -> None:
+        if self.runner is None:
+            return
+        for _ in range(steps):
+            watched = self.runner.step()
+            if watched is None:
+                self._stop()
+                break
+            self.last = watched
+            self._log(watched)
+        self._draw()
+
+    # --- drawing ----------------------------------------------------------------------------
+
+    def _log(self, watched: Watched) -> None:
+        record = watched.record
+        d = record.decision
+        behaviors = self.session.repertoire
+        target = f" → {record.observation.user(d.command.target).name}" if d.command.target else ""
+        parts = [
+            Content(f"g{record.game + 1} {record.observation.k:>3} "),
+            Content.styled(behaviors.get(d.command.behavior).title + target, "bold"),
+        ]
+        if not record.success:
+            expected = behaviors.get(record.expected.behavior).title
+            parts.append(Content.styled(f"  ✗ expected {expected}", "bold $text-error"))
+        if d.unsure:
+            why = "new situation" if d.unseen else f"support {d.support}, {d.purity:.0%} agree"
+            parts.append(Content.styled(f"  ? unsure: {why}", "bold $text-warning"))
+        self.query_one("#decisions", StepLog).add(Content("").join(parts))
+
+    def _draw(self) -> None:
+        run = self.runner
+        if run is None:
+            return
+        says = ""
+        if self.last is not None:
+            d = self.last.record.decision
+            says = self.session.repertoire.get(d.command.behavior).title + (
+                " ?" if d.unsure else ""
+            )
+        self.query_one("#room", RoomView).show(run.observation, run.world, says)
+        self.query_one("#panel").show(run.observation, run.world)  # type: ignore[attr-defined]
+        self.query_one("#tally", TallyTable).show(run.tally.lines())
+        self._status()
+
+    def _status(self) -> None:
+        status = self.query_one("#watch-status", Static)
+        run = self.runner
+        if run is None:
+            status.update(
+                Content.styled(
+                    "No policy yet: learn one in the Teach screen (F3), then come back",
+                    "bold $text-warning",
+                )
+            )
+            return
+        state = "finished" if run.finished else "playing" if self.timer else "paused"
+        game = min(run.game + 1, run.games)
+        tally = run.tally
+        unsure_style = "bold $text-warning" if run.unsure else ""
+        status.update(
+            Content.assemble(
+                f"game {game}/{run.games} · step {run.observation.k} · "
+                f"{state} at {self.speed} steps/s",
+                f" · {tally.success_rate:.0%} as expected" if tally.steps else "",
+                " · ",
+                (f"{run.unsure} unsure", unsure_style),
+            )
+        )
+        self.sub_title = f"{state} · seeds {EVALUATION_SEED}–{EVALUATION_SEED + run.games - 1}"

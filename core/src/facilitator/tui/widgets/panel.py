@@ -1,0 +1,72 @@
+"""Activity panels: the activity's own state beside the room (plugins supply their own).
+
+A plugin registers a factory through the ``facilitator_register_panels`` hook; the factory
+returns an :class:`ActivityPanel`. :class:`GenericPanel` serves activities that supply none:
+it lists the fields the activity adds to the observation, and apart from them the fields only
+the simulator's world state holds.
+"""
+
+from collections.abc import Callable
+
+from textual.containers import VerticalScroll
+from textual.content import Content
+from textual.widgets import Static
+
+from facilitator.activity import Activity
+from facilitator.models import Observation, WorldState
+
+
+class ActivityPanel(VerticalScroll):
+    """Base class of an activity's panel: a scrollable area updated after every step."""
+
+    DEFAULT_CSS = """
+    ActivityPanel { height: 1fr; }
+    """
+
+    def show(self, observation: Observation, world: WorldState | None) -> None:
+        """Show the state after a step; ``world`` is None when only observations exist."""
+        raise NotImplementedError
+
+
+def _value(value: object, limit: int = 200) -> str:
+    text = ", ".join(map(str, value)) if isinstance(value, tuple | list) else str(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+class GenericPanel(ActivityPanel):
+    """Every field an activity adds to the core models, observed and simulator-only apart."""
+
+    def compose(self):
+        yield Static(id="observed")
+        yield Static(id="truth")
+
+    def show(self, observation: Observation, world: WorldState | None) -> None:
+        seen = {k: v for k, v in observation if k not in Observation.model_fields}
+        lines = [Content.styled("What the robot observes", "bold")]
+        lines += [Content.assemble((f"{k}: ", "bold"), _value(v)) for k, v in seen.items()]
+        if len(lines) == 1:
+            lines.append(Content.styled("(nothing beyond the room)", "$foreground-muted"))
+        self.query_one("#observed", Static).update(Content("\n").join(lines))
+        truth = []
+        if world is not None:
+            only = {
+                k: v
+                for k, v in world
+                if k not in WorldState.model_fields and (k not in seen or seen[k] != v)
+            }
+            truth = [Content.styled("Only the simulator knows", "bold $text-secondary")]
+            truth += [
+                Content.assemble((f"{k}: ", "bold $text-secondary"), (_value(v), "italic"))
+                for k, v in only.items()
+            ]
+        self.query_one("#truth", Static).update(Content("\n").join(truth))
+
+
+def panel_for(activity: Activity, factories: dict[str, Callable[[], object]]) -> ActivityPanel:
+    """The activity's registered panel, or the generic one if it has none (or it fails)."""
+    factory = factories.get(activity.name)
+    if factory is not None:
+        panel = factory()
+        if isinstance(panel, ActivityPanel):
+            return panel
+    return GenericPanel()

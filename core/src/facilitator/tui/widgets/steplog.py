@@ -1,0 +1,47 @@
+"""A log of the latest steps, newest at the bottom, drawn to fit its box.
+
+It never scrolls or grows, so adding a step repaints the log alone, with no new layout of the
+screen: the room view stays quick to update after each key.
+"""
+
+from collections import deque
+
+from textual.content import Content
+from textual.widget import Widget
+
+#: Entries kept; the screen shows the last few that fit.
+KEEP = 200
+
+
+class StepLog(Widget):
+    """The last entries that fit, each a few lines of text."""
+
+    DEFAULT_CSS = """
+    StepLog { height: 1fr; }
+    """
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.entries: deque[Content] = deque(maxlen=KEEP)
+
+    def add(self, entry: Content) -> None:
+        """Append an entry (lines separated by newlines)."""
+        self.entries.append(entry)
+        self.refresh()
+
+    def clear(self) -> None:
+        """Forget every entry."""
+        self.entries.clear()
+        self.refresh()
+
+    def render(self) -> Content:
+        width, height = self.content_size.width, self.content_size.height
+        if width <= 0 or height <= 0:
+            return Content("")
+        lines: list[Content] = []
+        for entry in reversed(self.entries):
+            wrapped = [part for line in entry.split("\n") for part in line.wrap(width)]
+            lines = wrapped + lines
+            if len(lines) >= height:
+                break
+        return Content("\n").join(lines[-height:])
