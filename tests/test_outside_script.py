@@ -22,7 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "examples" / "own_demonstrator.py"
 API_DOC = ROOT / "docs" / "api.md"
 RATE = re.compile(r"^success rate: (\d+\.\d)%$", re.MULTILINE)
-EXAMPLE = re.compile(r"```python\n(.*?)```\n\nprints\n\n```text\n(.*?)```", re.DOTALL)
+EXAMPLE = re.compile(r"```python\n((?:(?!```).)*?)```\n\nprints\n\n```text\n(.*?)```", re.DOTALL)
 
 
 def run_script(folder: Path, *args: str) -> subprocess.CompletedProcess[str]:
