@@ -13,6 +13,7 @@ from textual.screen import ModalScreen
 
 from facilitator.errors import FacilitatorError
 from facilitator.plugins import PluginHost, default_host
+from facilitator.tui.contrast import readable
 from facilitator.tui.datafolder import ActivityFolder, Recording
 from facilitator.tui.demonstration import SessionSettings
 from facilitator.tui.screens.demonstrate import DemonstrateScreen
@@ -58,6 +59,11 @@ class TeachingApp(App[None]):
         self.voice = voice
         self.host = host or default_host()
         self.session: ActivitySession | None = None
+
+    def get_css_variables(self) -> dict[str, str]:
+        # Text colours with at least 4.5:1 contrast in light and dark themes alike.
+        self.theme_variables = readable(super().get_css_variables())
+        return self.theme_variables
 
     def on_mount(self) -> None:
         if self.activity_name is not None:

@@ -135,7 +135,7 @@ class BingoPanel(ActivityPanel):
     def compose(self) -> ComposeResult:
         yield CalledNumbers()
         yield Static(
-            f"{MARKED} marked   {WRONG} marked, not called\n{MISSED} called, not marked",
+            f"{MARKED} marked    {WRONG} not called\n{MISSED} called, not marked",
             id="legend",
         )
         yield Grid(id="cards")

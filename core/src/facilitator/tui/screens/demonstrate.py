@@ -43,7 +43,8 @@ def describe(command: Command, session: ActivitySession) -> str:
 class DemonstrateScreen(Screen[None]):
     """Demonstrate a game: the room, the activity's panel, the palette, the log of steps."""
 
-    AUTO_FOCUS = None
+    # No widget takes the keys: they go to the screen, where each behavior has its own.
+    AUTO_FOCUS = ""
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("enter", "accept", "Accept"),
         Binding("space", "listen", "Speak"),
@@ -238,9 +239,9 @@ class DemonstrateScreen(Screen[None]):
         if voice is None:
             self.say("Voice is not available here; use the keys or type with /", error=True)
             return
-        self.query_one("#voice", Static).update(
-            Content.styled(" ● listening… ", "bold reverse $text-error")
-        )
+        indicator = self.query_one("#voice", Static)
+        indicator.update(Content.styled(" ● listening… ", "bold reverse $text-error"))
+        indicator.add_class("-listening")
         self._listen(voice)
 
     @work(thread=True, exclusive=True, group="voice")
@@ -254,11 +255,11 @@ class DemonstrateScreen(Screen[None]):
         self.app.call_from_thread(self._heard, heard)
 
     def _heard_error(self, message: str) -> None:
-        self.query_one("#voice", Static).update("")
+        self.query_one("#voice", Static).remove_class("-listening")
         self.say(message, error=True)
 
     def _heard(self, heard) -> None:
-        self.query_one("#voice", Static).update("")
+        self.query_one("#voice", Static).remove_class("-listening")
         if heard.command is None:
             self.say(
                 f"Not understood: “{heard.text or '…'}”; speak again or use the keys", error=True

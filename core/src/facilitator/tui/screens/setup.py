@@ -88,9 +88,11 @@ class SetupScreen(Screen[None]):
                 )
                 yield Label("Game")
                 with RadioSet(id="game"):
-                    yield RadioButton("Random game", value=not s.coverage, id="random")
+                    yield RadioButton("Random game", value=not s.coverage, id="game-random")
                     yield RadioButton(
-                        "Coverage game (every situation occurs)", value=s.coverage, id="coverage"
+                        "Coverage game (every situation occurs)",
+                        value=s.coverage,
+                        id="game-coverage",
                     )
                 yield Label("Seed")
                 yield Input(str(s.seed), id="seed", type="integer")
@@ -108,10 +110,17 @@ class SetupScreen(Screen[None]):
                 Content.assemble(
                     ("Tab", "bold reverse"),
                     " next field  ",
+                    ("Space", "bold reverse"),
+                    " choose  ",
                     ("Enter", "bold reverse"),
                     " start  ",
                     ("ctrl+r", "bold reverse"),
-                    " new seed",
+                    " new seed\n",
+                    (
+                        "The same seed replays the same game; a coverage game shows every "
+                        "situation the robot must learn.",
+                        "$foreground-muted",
+                    ),
                 ),
                 id="hint",
             )
@@ -139,7 +148,7 @@ class SetupScreen(Screen[None]):
                 self.query_one("#demonstrator", Input).value,
                 self.query_one("#players", Input).value,
                 self.query_one("#names", Input).value,
-                self.query_one("#coverage", RadioButton).value,
+                self.query_one("#game-coverage", RadioButton).value,
                 self.query_one("#seed", Input).value,
             )
         except FacilitatorError as exc:

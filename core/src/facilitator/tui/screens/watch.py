@@ -31,7 +31,8 @@ GAMES = 20
 class WatchScreen(Screen[None]):
     """Watch the learned policy run games; check it step by step."""
 
-    AUTO_FOCUS = None
+    # No widget takes the keys: they go to the screen, where each behavior has its own.
+    AUTO_FOCUS = ""
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("space", "play_pause", "Play/pause"),
         Binding("s,right", "step", "Step"),

@@ -1,0 +1,356 @@
+"""The teaching app driven through Textual's Pilot, by keys alone, as staff would use it.
+
+A whole coverage game of Bingo is demonstrated by keys, saved, learned from in the Teach
+screen and evaluated there on 20 simulated games: the policy must be fully correct
+(the paper's Scenario 3 at 100% in every Table I row). Other tests cover typing with
+completion, undo, guided teaching, resuming, the Watch screen, the picker, the help screen
+and the generic panel of an activity that supplies none.
+"""
+
+import asyncio
+from pathlib import Path
+
+import pytest
+from test_check_activity import CountingActivity
+from textual.color import Color
+
+from facilitator.hookspecs import hookimpl
+from facilitator.models import Command
+from facilitator.plugins import PluginHost
+from facilitator.recording import load_trajectory
+from facilitator.tui.app import TeachingApp
+from facilitator.tui.contrast import TEXT_COLOURS, contrast
+from facilitator.tui.screens.demonstrate import DemonstrateScreen
+from facilitator.tui.screens.dialogs import ConfirmDialog
+from facilitator.tui.screens.help import HelpScreen
+from facilitator.tui.screens.setup import SetupScreen
+from facilitator.tui.screens.teach import TeachScreen
+from facilitator.tui.screens.watch import WatchScreen
+from facilitator.tui.scripted import keys_for, play_game
+from facilitator.tui.session import StartOptions
+from facilitator.tui.widgets.panel import GenericPanel
+from facilitator.tui.widgets.room import RoomView
+from facilitator.tui.widgets.steplog import StepLog
+from facilitator.tui.widgets.tally import TallyTable
+
+
+def run(coroutine):
+    return asyncio.run(coroutine)
+
+
+def new_app(data: Path, activity: str | None = "bingo", **options) -> TeachingApp:
+    values = {"seed": 3, "coverage": True, "guided": False, **options}
+    return TeachingApp(activity, data_root=data, options=StartOptions(**values))
+
+
+async def start(pilot) -> DemonstrateScreen:
+    """From the set-up screen, start the game with the values given on the command line."""
+    assert isinstance(pilot.app.screen, SetupScreen)
+    await pilot.press("enter")
+    assert isinstance(pilot.app.screen, DemonstrateScreen)
+    return pilot.app.screen
+
+
+def table_cells(table) -> list[list[str]]:
+    return [[str(c) for c in table.get_row_at(i)] for i in range(table.row_count)]
+
+
+def test_a_coverage_game_by_keys_teaches_a_fully_correct_policy(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await start(pilot)
+            played = await play_game(pilot, accept=False, wait_for_learning=False)
+            assert played.corrections == 0 and played.accepted == 0
+            dialog = app.screen
+            assert isinstance(dialog, ConfirmDialog) and "game ended" in str(dialog.question)
+            await pilot.press("y")
+            demo = app.session.demonstration
+            assert demo.finished
+            saved = load_trajectory(demo.path)
+            assert saved.complete and len(saved) == played.commands
+            assert [s.command for s in saved.steps] == [s.command for s in demo.steps]
+
+            await pilot.press("f3")
+            assert isinstance(app.screen, TeachScreen)
+            teach = app.screen
+            assert table_cells(teach.query_one("#recordings"))[0][0] == "✓"
+            await pilot.press("l")
+            await app.workers.wait_for_complete()
+            await pilot.pause()
+            assert app.session.policy is not None
+            assert (tmp_path / "bingo" / "policy.json").exists()
+            rules = str(teach.query_one("#rules-text").render())
+            assert "Rule 1:" in rules and "Call Bingo number" in rules
+
+            await pilot.press("2")
+            covered = table_cells(teach.query_one("#coverage-table"))
+            assert len(covered) == 11 and all(row[0] == "yes" for row in covered)
+
+            await pilot.press("e")
+            await app.workers.wait_for_complete()
+            await pilot.pause()
+            tally = teach.tally
+            assert tally.steps > 20 * 40
+            lines = tally.lines()
+            assert all(line.instances > 0 and line.success_rate == 1.0 for line in lines), lines
+            shown = table_cells(teach.query_one("#evaluation-table", TallyTable))
+            assert len(shown) == 11 and {row[0] for row in shown} == {"100%"}
+            assert "100.0% as expected" in str(teach.query_one("#teach-status").render())
+
+    run(scenario())
+
+
+def test_typing_with_completion_and_choosing_a_player(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path, names=("Ada", "Bo", "Cy", "Di"), players=4)
+        async with app.run_test(size=(80, 24)) as pilot:
+            screen = await start(pilot)
+            demo = app.session.demonstration
+            await pilot.press("slash", *"go to a")
+            typed = screen.query_one("#typed")
+            assert typed._suggestion == "go to Ada"  # the completion offered
+            await pilot.press("right", "enter")
+            assert demo.steps[-1].command == Command(behavior="navigate_to_user", target="p1")
+            # A behavior aimed at a player, typed without one, asks for the player.
+            await pilot.press("slash", *"encourage", "enter")
+            assert "which player?" in str(screen.query_one("#proposal").render())
+            await pilot.press("2")
+            assert demo.steps[-1].command == Command(behavior="encourage", target="p2")
+            # Something that names no behavior is one clear line, and nothing is recorded.
+            await pilot.press("slash", *"dance", "enter")
+            assert "names no behavior" in str(screen.query_one("#proposal").render())
+            assert len(demo.steps) == 2
+
+    run(scenario())
+
+
+def test_undo_takes_back_the_last_step_in_the_file_and_the_room(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(80, 24)) as pilot:
+            screen = await start(pilot)
+            demo = app.session.demonstration
+            await pilot.press("g", "c", "c")
+            room = screen.query_one(RoomView)
+            called_before = demo.observation.called
+            await pilot.press("backspace")
+            await pilot.pause()
+            assert len(demo.steps) == 2 and len(load_trajectory(demo.path)) == 2
+            assert demo.observation.called == called_before[:-1]
+            assert room.drawn_step == demo.observation.k == 2
+            assert "Undone: step 3" in str(screen.query_one("#proposal").render())
+            assert "Steps · 2" in screen.query_one(StepLog).border_title
+
+    run(scenario())
+
+
+def test_guided_teaching_proposes_and_enter_accepts(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path, guided=True)
+        async with app.run_test(size=(80, 24)) as pilot:
+            screen = await start(pilot)
+            assert screen.proposal is None  # nothing learned yet
+            played = await play_game(pilot, accept=True)
+            # Every correction taught the robot one situation: far fewer than commands given.
+            assert played.accepted > played.corrections
+            assert played.corrections < 20
+            counts = app.session.guidance.counts
+            assert counts["accepted"] == played.accepted
+            assert counts["corrected"] == played.corrections
+            subtitle = screen.query_one("#palette-box").border_subtitle
+            assert f"{played.commands} inputs" in subtitle
+            assert f"{played.corrections} corrections" in subtitle
+
+    run(scenario())
+
+
+def test_closing_mid_game_offers_to_resume(tmp_path):
+    async def first():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await start(pilot)
+            for _ in range(7):
+                await pilot.press(
+                    *keys_for(
+                        app, app.session.activity.instructed(app.session.demonstration.observation)
+                    )
+                )
+            return app.session.demonstration.observation
+
+    async def second(expected):
+        app = new_app(tmp_path, seed=99)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await pilot.pause()
+            dialog = app.screen
+            assert isinstance(dialog, ConfirmDialog) and "stopped after 7 steps" in dialog.question
+            await pilot.press("y")
+            assert isinstance(app.screen, DemonstrateScreen)
+            demo = app.session.demonstration
+            assert len(demo.steps) == 7 and demo.observation == expected
+            assert demo.settings.seed == 3  # the recorded game's seed, not the new default
+
+    run(second(run(first())))
+
+
+def test_declining_to_resume_sets_up_a_new_game(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await start(pilot)
+            await pilot.press("g")
+        app = new_app(tmp_path)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await pilot.pause()
+            await pilot.press("n")
+            assert isinstance(app.screen, SetupScreen)
+
+    run(scenario())
+
+
+def test_the_watch_screen_steps_plays_and_tallies(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(120, 40)) as pilot:
+            await start(pilot)
+            await pilot.press("f4")
+            watch = app.screen
+            assert isinstance(watch, WatchScreen)
+            assert "No policy yet" in str(watch.query_one("#watch-status").render())
+            # A policy from a few steps only: it meets situations it never saw.
+            await pilot.press("f2", "g", "c", "c")
+            # The game being recorded is not chosen by itself; Space chooses it.
+            await pilot.press("f3", "space", "l")
+            await app.workers.wait_for_complete()
+            await pilot.press("f4")
+            await pilot.press("s", "s", "s")
+            assert watch.runner.observation.k == 3
+            assert watch.runner.tally.steps == 3
+            await pilot.press("plus", "plus", "space")
+            await pilot.pause(0.5)
+            await pilot.press("space")
+            assert watch.runner.tally.steps > 3
+            assert watch.runner.unsure > 0
+            status = str(watch.query_one("#watch-status").render())
+            assert "paused at 50 steps/s" in status and "unsure" in status
+            entries = "\n".join(str(e) for e in watch.query_one(StepLog).entries)
+            assert "? unsure" in entries
+
+    run(scenario())
+
+
+def test_the_picker_lists_installed_activities(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path, activity=None)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await pilot.pause()
+            options = app.screen.query_one("#activities")
+            assert options.option_count >= 1
+            assert options.get_option_at_index(0).id == "bingo"
+            await pilot.press("enter")
+            assert isinstance(app.screen, SetupScreen)
+            assert app.session.activity.name == "bingo"
+
+    run(scenario())
+
+
+def test_the_help_lists_every_key(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await start(pilot)
+            await pilot.press("question_mark")
+            assert isinstance(app.screen, HelpScreen)
+            text = "\n".join(str(s.render()) for s in app.screen.query(".help-section"))
+            for key in (
+                "Enter",
+                "Space",
+                "Backspace / ctrl+z",
+                "ctrl+s",
+                "F1",
+                "F2",
+                "F3",
+                "F4",
+                "ctrl+q",
+                "/",
+            ):
+                assert key in text
+            for key in app.session.keys.values():
+                assert f"\n{key} " in text
+            await pilot.press("escape")
+            assert isinstance(app.screen, DemonstrateScreen)
+            await pilot.press("f1")
+            assert isinstance(app.screen, HelpScreen)
+
+    run(scenario())
+
+
+def test_a_bad_setup_is_one_clear_line_and_starts_nothing(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await pilot.pause()
+            app.screen.query_one("#players").value = "3"
+            app.screen.query_one("#names").value = "Ada, Bo"
+            await pilot.press("enter")
+            assert isinstance(app.screen, SetupScreen)
+            error = str(app.screen.query_one("#error").render())
+            assert "Names: 2 names for 3 players" in error
+            assert not (tmp_path / "bingo").exists()
+
+    run(scenario())
+
+
+class _CountingPlugin:
+    @hookimpl
+    def facilitator_register_activities(self, register):
+        register(CountingActivity())
+
+
+def test_an_activity_without_a_panel_gets_the_generic_one(tmp_path):
+    host = PluginHost(load_entry_points=False)
+    host.register(_CountingPlugin(), name="counting")
+
+    async def scenario():
+        app = TeachingApp(
+            "counting", data_root=tmp_path, host=host, options=StartOptions(seed=2, guided=False)
+        )
+        async with app.run_test(size=(80, 24)) as pilot:
+            screen = await start(pilot)
+            panel = screen.query_one("#panel")
+            assert isinstance(panel, GenericPanel)
+            await pilot.press(app.session.keys["welcome"], app.session.keys["count"])
+            observed = str(panel.query_one("#observed").render())
+            assert "count: 1" in observed and "target:" in observed
+
+    run(scenario())
+
+
+@pytest.mark.parametrize("theme", ["textual-light", "textual-dark"])
+def test_text_keeps_contrast_in_both_default_themes(tmp_path, theme):
+    async def scenario():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(80, 24)) as pilot:
+            app.theme = theme
+            screen = await start(pilot)
+            while not app.session.demonstration.observation.requests:
+                await pilot.press(
+                    *keys_for(
+                        app, app.session.activity.instructed(app.session.demonstration.observation)
+                    )
+                )
+            variables = app.theme_variables
+            background = Color.parse(variables["background"])
+            for name in TEXT_COLOURS:
+                assert contrast(Color.parse(variables[name]), background) >= 4.5, name
+            # The room writes a player's request in the theme's (readable) warning colour.
+            room = screen.query_one(RoomView)
+            colours = {
+                segment.style.color.triplet.hex
+                for y in range(room.size.height)
+                for segment in room.render_line(y)
+                if "asks" in segment.text
+            }
+            assert colours == {Color.parse(variables["text-warning"]).hex.lower()}
+
+    run(scenario())
