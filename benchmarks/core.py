@@ -61,6 +61,14 @@ def timed(work: Callable[[], object], repeats: int) -> list[float]:
     return times
 
 
+def load() -> str:
+    """The 1, 5 and 15 minute load averages, or "unknown" where the platform has none."""
+    try:
+        return " ".join(f"{value:.2f}" for value in os.getloadavg())
+    except (AttributeError, OSError):
+        return "unknown"
+
+
 def verdict(value: float, target: float) -> str:
     """``met`` or ``MISSED`` against an upper-bound target."""
     return "met" if value <= target else "MISSED"
@@ -154,7 +162,7 @@ def main() -> int:
     activity = default_host().activity(args.activity)
     print(
         f"# facilitator core benchmark, {date.today()}, Python {platform.python_version()}, "
-        f"{os.cpu_count()} CPUs, {platform.platform()}"
+        f"{os.cpu_count()} CPUs, {platform.platform()}, load {load()}"
     )
     demonstrator = ScriptedDemonstrator(activity, name="bench")
     games = [
@@ -166,6 +174,8 @@ def main() -> int:
     print(f"decide: median {median * 1e6:.1f} µs, p99 {p99 * 1e6:.1f} µs ({count} observations)")
     scenario3 = bench_facilitation(activity, games, 100 if args.quick else 1000)
     start_up = bench_help(10)
+    # Other work on the machine slows every figure; the load average says how much there was.
+    print(f"load at the end: {load()}")
     print()
     print("| figure | measured | target | |")
     print("| --- | --- | --- | --- |")
