@@ -13,7 +13,9 @@ Measures, for an installed activity (Bingo by default):
 
 Targets: learning from 100 demonstrations ≤ 1 s; a decision ≤ 50 µs (median); Scenario 3
 with 1000 games ≤ 10 s; ``--help`` ≤ 0.3 s. Each figure is printed with its target and
-whether it was met; the exit code is 0 either way, since the figures are the result.
+whether it was met, judged on wall-clock time; CPU time and the load average are printed
+beside it, since other work on the machine slows every figure. The exit code is 0 either
+way: the figures are the result.
 
 Run: ``python benchmarks/core.py [--activity bingo] [--quick]``.
 """
@@ -96,12 +98,15 @@ def bench_learning(activity: Activity, games: list[Trajectory], quick: bool) -> 
         repeats = 3 if count == 100 or quick else 5
         subset = games[:count]
         learn(subset, activity)  # warm caches (imports, pydantic schemas) outside the timing
+        cpu = time.process_time()
         times = timed(lambda subset=subset: learn(subset, activity), repeats)
+        cpu = (time.process_time() - cpu) / repeats
         steps = sum(len(t) for t in subset)
         out[count] = statistics.median(times)
         print(
             f"learn {count:>3} demonstrations ({steps:>5} steps): median {out[count]:.3f} s "
-            f"(min {min(times):.3f}, max {max(times):.3f}, {repeats} runs)"
+            f"(min {min(times):.3f}, max {max(times):.3f}, {repeats} runs; "
+            f"{cpu:.3f} s of CPU each)"
         )
     return out
 
@@ -128,12 +133,13 @@ def bench_decision(activity: Activity, games: list[Trajectory]) -> tuple[float, 
 def bench_facilitation(activity: Activity, games: list[Trajectory], count: int) -> float:
     """Seconds for Scenario 3 with ``count`` games of 4 players, printed with games/s."""
     policy = learn(games[:3], activity)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     steps, rate, _ = facilitate(activity, policy, games=count, players=4)
-    elapsed = time.perf_counter() - start
+    elapsed, cpu = time.perf_counter() - start, time.process_time() - cpu
     print(
-        f"facilitate {count} games, 4 players: {elapsed:.2f} s, {count / elapsed:.0f} games/s, "
-        f"{steps / elapsed:,.0f} steps/s ({steps} steps, {rate:.1%} as expected)"
+        f"facilitate {count} games, 4 players: {elapsed:.2f} s ({cpu:.2f} s of CPU), "
+        f"{count / elapsed:.0f} games/s, {steps / elapsed:,.0f} steps/s "
+        f"({steps} steps, {rate:.1%} as expected)"
     )
     return elapsed
 
