@@ -232,7 +232,7 @@ def test_the_watch_screen_steps_plays_and_tallies(tmp_path):
             assert watch.runner.tally.steps > 3
             assert watch.runner.unsure > 0
             status = str(watch.query_one("#watch-status").render())
-            assert "paused at 50 steps/s" in status and "unsure" in status
+            assert "paused at 50 steps/s (+/-)" in status and "unsure" in status
             entries = "\n".join(str(e) for e in watch.query_one(StepLog).entries)
             assert "? unsure" in entries
 

@@ -133,11 +133,12 @@ def plan(
         share = 0.5 if hi == lo else (robot.location.y - lo) / (hi - lo)
         col = round(first + max(0.0, min(1.0, share)) * (last - first))
     label = f"{ROBOT} Robot"
-    start = max(0, min(col - 1, width - len(label)))
+    caption = f" {robot_says}" if robot_says else ""
+    # Keep the marker over its place, but move left as far as the caption needs to fit.
+    start = max(0, min(col - 1, width - len(label) - len(caption)))
     grid.put(row, start, label, "robot")
-    if robot_says:
-        caption = _fit(f" {robot_says}", width - start - len(label))
-        grid.put(row, start + len(label), caption, "says")
+    if caption:
+        grid.put(row, start + len(label), _fit(caption, width - start - len(label)), "says")
 
     queue = [u.id for u in observation.requests]
     top = lane

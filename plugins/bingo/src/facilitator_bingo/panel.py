@@ -178,8 +178,12 @@ class BingoPanel(ActivityPanel):
             )
             if beside:
                 focus = widget
-        if focus is not None and focus is not self._focused_card:
-            self.call_after_refresh(self.scroll_to_widget, focus, animate=False)
+        if focus is not self._focused_card:
+            # Beside a player: their card; back at the front: the numbers called.
+            if focus is not None:
+                self.call_after_refresh(self.scroll_to_widget, focus, animate=False)
+            else:
+                self.call_after_refresh(self.scroll_home, animate=False)
         self._focused_card = focus
 
     _focused_card: PlayerCard | None = None

@@ -28,14 +28,14 @@ class TeachScreen(Screen[None]):
     AUTO_FOCUS = "#recordings"
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("space", "toggle", "Choose"),
-        Binding("a", "choose_all", "All"),
+        Binding("a", "choose_all", "Choose all", show=False),
         Binding("l", "learn", "Learn"),
         Binding("e", "evaluate", "Evaluate"),
-        Binding("plus,equals_sign", "more_games", "+games", show=False),
-        Binding("minus", "fewer_games", "-games", show=False),
-        Binding("1", "view('rules')", "Rules"),
-        Binding("2", "view('coverage')", "Coverage"),
-        Binding("3", "view('evaluation')", "Table I"),
+        Binding("plus,equals_sign", "more_games", "More games", show=False),
+        Binding("minus", "fewer_games", "Fewer games", show=False),
+        Binding("1", "view('rules')", "Rules", show=False),
+        Binding("2", "view('coverage')", "Coverage", show=False),
+        Binding("3", "view('evaluation')", "Table I", show=False),
     ]
 
     def __init__(self, session: ActivitySession) -> None:

@@ -36,8 +36,8 @@ class WatchScreen(Screen[None]):
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("space", "play_pause", "Play/pause"),
         Binding("s,right", "step", "Step"),
-        Binding("plus,equals_sign", "faster", "Faster"),
-        Binding("minus", "slower", "Slower"),
+        Binding("plus,equals_sign", "faster", "Faster", show=False),
+        Binding("minus", "slower", "Slower", show=False),
         Binding("r", "restart", "Restart"),
     ]
 
@@ -206,7 +206,7 @@ class WatchScreen(Screen[None]):
         status.update(
             Content.assemble(
                 f"game {game}/{run.games} · step {run.observation.k} · "
-                f"{state} at {self.speed} steps/s",
+                f"{state} at {self.speed} steps/s (+/-)",
                 f" · {tally.success_rate:.0%} as expected" if tally.steps else "",
                 " · ",
                 (f"{run.unsure} unsure", unsure_style),
