@@ -166,8 +166,7 @@ class TeachingApp(App[None]):
         if self.session is not None:
             titles = {n: self.session.repertoire.get(n).title for n in self.session.keys}
             keys = {titles[n]: k for n, k in self.session.keys.items()}
-        has_truth = True
-        self.push_screen(HelpScreen(sections_for(self.BINDINGS, self.screen, keys), has_truth))
+        self.push_screen(HelpScreen(sections_for(self.BINDINGS, self.screen, keys)))
 
     def on_unmount(self) -> None:
         # Closing leaves an unfinished game resumable: every step is already on disk.

@@ -10,11 +10,15 @@ import re
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from facilitator.activity import Activity
 from facilitator.errors import DataFileError, FacilitatorError
 from facilitator.models import Trajectory, TrajectoryHeader
 from facilitator.recording import TRAJECTORY_SUFFIX, load_trajectory
+
+if TYPE_CHECKING:
+    from facilitator.policy import Policy
 
 #: The file the Teach screen saves its policy to, inside the activity folder.
 POLICY_FILE = "policy.json"
@@ -128,7 +132,7 @@ class ActivityFolder:
             number += 1
         return path
 
-    def load_policy(self):  # -> Policy | None; the import stays lazy for start-up
+    def load_policy(self) -> "Policy | None":
         """The saved policy, or None if none was learned yet. A broken file raises one line."""
         from facilitator.policy import Policy
 
@@ -136,7 +140,7 @@ class ActivityFolder:
             return None
         return Policy.load(self.policy_path, self.activity)
 
-    def save_policy(self, policy) -> Path:
+    def save_policy(self, policy: "Policy") -> Path:
         """Save ``policy`` (atomically) as the activity's policy and return the path."""
         try:
             policy.save(self.policy_path)

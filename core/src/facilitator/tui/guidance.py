@@ -9,10 +9,13 @@ correction teaches the robot at once and the proposals improve as the game goes 
 from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 from facilitator.activity import Activity
 from facilitator.models import Command, Observation, Trajectory
+
+if TYPE_CHECKING:  # the policy module stays unloaded until something is learned
+    from facilitator.policy import Decision, Policy
 
 #: What a staff command was, measured against the proposal shown when it was given.
 Outcome = Literal["accepted", "corrected", "unguided"]
@@ -26,18 +29,18 @@ class Guidance:
     """
 
     enabled: bool = True
-    policy: object | None = None  # a facilitator.policy.Policy; typed loosely to stay light
+    policy: "Policy | None" = None
     outcomes: list[Outcome] = field(default_factory=list)
     #: Steps carried over from an earlier session (resumed), not counted as inputs.
     earlier: int = 0
 
-    def propose(self, observation: Observation):  # -> Decision | None
+    def propose(self, observation: Observation) -> "Decision | None":
         """The policy's decision for ``observation``, or None without a policy (or guidance)."""
         if not self.enabled or self.policy is None or observation.done:
             return None
-        return self.policy.decide(observation)  # type: ignore[attr-defined]
+        return self.policy.decide(observation)
 
-    def record(self, command: Command, proposal) -> Outcome:
+    def record(self, command: Command, proposal: "Decision | None") -> Outcome:
         """Count one staff command given while ``proposal`` (a Decision or None) was shown."""
         if proposal is None:
             outcome: Outcome = "unguided"
@@ -71,7 +74,7 @@ class Guidance:
         return f"{self.inputs} inputs · {c['accepted']} accepted · {c['corrected']} corrections"
 
 
-def learn_policy(activity: Activity, trajectories: Sequence[Trajectory]):  # -> Policy | None
+def learn_policy(activity: Activity, trajectories: Sequence[Trajectory]) -> "Policy | None":
     """A policy from the steps of ``trajectories``, or None when they hold no step.
 
     Imports the learner (scikit-learn) on first use: call it from a worker thread.

@@ -133,12 +133,16 @@ def plan(
         share = 0.5 if hi == lo else (robot.location.y - lo) / (hi - lo)
         col = round(first + max(0.0, min(1.0, share)) * (last - first))
     label = f"{ROBOT} Robot"
-    caption = f" {robot_says}" if robot_says else ""
-    # Keep the marker over its place, but move left as far as the caption needs to fit.
-    start = max(0, min(col - 1, width - len(label) - len(caption)))
+    start = max(0, min(col - 1, width - len(label)))
     grid.put(row, start, label, "robot")
-    if caption:
-        grid.put(row, start + len(label), _fit(caption, width - start - len(label)), "says")
+    if robot_says:
+        # The caption goes where there is more room, so the robot itself stays in its place.
+        right = width - start - len(label) - 1
+        if len(robot_says) <= right or right >= start - 1:
+            grid.put(row, start + len(label) + 1, _fit(robot_says, right), "says")
+        else:
+            text = _fit(robot_says, start - 1)
+            grid.put(row, start - 1 - len(text), text, "says")
 
     queue = [u.id for u in observation.requests]
     top = lane

@@ -7,6 +7,7 @@ import secrets
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from facilitator.activity import Activity
 from facilitator.models import Trajectory
@@ -14,6 +15,9 @@ from facilitator.tui.commands import assign_keys
 from facilitator.tui.datafolder import ActivityFolder
 from facilitator.tui.demonstration import Demonstration, SessionSettings
 from facilitator.tui.guidance import Guidance
+
+if TYPE_CHECKING:
+    from facilitator.policy import Policy
 
 
 def new_seed() -> int:
@@ -44,7 +48,7 @@ class ActivitySession:
     demonstration: Demonstration | None = None
     guidance: Guidance = field(default_factory=Guidance)
     #: The policy learned last (in the Teach screen, or loaded from the data folder).
-    policy: object | None = None
+    policy: "Policy | None" = None
 
     def __post_init__(self) -> None:
         self.repertoire = self.activity.repertoire()

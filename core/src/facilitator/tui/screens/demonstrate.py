@@ -136,7 +136,7 @@ class DemonstrateScreen(Screen[None]):
             event.stop()
             self.choose(name)
 
-    def choose(self, behavior: str, source: str = "key") -> None:
+    def choose(self, behavior: str) -> None:
         """Give ``behavior``; ask for its player first if it is aimed at one."""
         if self.demo.done:
             self.say("The game has ended: ctrl+s saves it, Backspace undoes the last step", True)
@@ -146,7 +146,7 @@ class DemonstrateScreen(Screen[None]):
             self.pending = behavior
             self._show_message()
         else:
-            self.give(Command(behavior=behavior), source)
+            self.give(Command(behavior=behavior))
 
     def _pick_target(self, seat: int) -> None:
         behavior = self.pending
@@ -157,7 +157,7 @@ class DemonstrateScreen(Screen[None]):
                 return
         self.say(f"No player {seat}; press 1 to {len(self.demo.observation.users)}", error=True)
 
-    def give(self, command: Command, source: str = "key") -> bool:
+    def give(self, command: Command) -> bool:
         """Record and perform ``command``; an impossible one leaves the game as it was."""
         proposal = self.proposal
         try:
@@ -190,7 +190,7 @@ class DemonstrateScreen(Screen[None]):
         if self.proposal is None:
             self.say("No proposal yet: give the command with its key", error=True)
             return
-        self.give(self.proposal.command, "accept")
+        self.give(self.proposal.command)
 
     def action_undo(self) -> None:
         """Take back the last step."""
@@ -227,9 +227,9 @@ class DemonstrateScreen(Screen[None]):
             return
         command = parsed.command
         if command is None:
-            self.choose(parsed.behavior.name, "typed")
+            self.choose(parsed.behavior.name)
         else:
-            self.give(command, "typed")
+            self.give(command)
 
     # --- voice ------------------------------------------------------------------------------
 
@@ -276,9 +276,7 @@ class DemonstrateScreen(Screen[None]):
             ConfirmDialog(
                 "Voice command", question, f"confidence {heard.confidence:.0%} · send it?"
             ),
-            lambda yes: (
-                self.give(command, "voice") if yes else self.say("Dropped the voice command")
-            ),
+            lambda yes: self.give(command) if yes else self.say("Dropped the voice command"),
         )
 
     # --- guided teaching --------------------------------------------------------------------

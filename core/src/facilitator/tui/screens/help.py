@@ -41,10 +41,9 @@ class HelpScreen(ModalScreen[None]):
         Binding("escape,question_mark,f1,q", "dismiss", "Close")
     ]
 
-    def __init__(self, sections: list[tuple[str, list[tuple[str, str]]]], has_truth: bool):
+    def __init__(self, sections: list[tuple[str, list[tuple[str, str]]]]) -> None:
         super().__init__(classes="dialog")
         self.sections = sections
-        self.has_truth = has_truth
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="box") as box:
@@ -59,7 +58,7 @@ class HelpScreen(ModalScreen[None]):
                 ]
                 yield Static(Content("\n").join(lines), classes="help-section")
             room = [Content.styled("The room", "bold underline")]
-            room += [Content(f"  {line}") for line in legend(self.has_truth)]
+            room += [Content(f"  {line}") for line in legend(has_truth=True)]
             yield Static(Content("\n").join(room), classes="help-section")
 
     async def action_dismiss(self, result=None) -> None:
