@@ -156,3 +156,22 @@ def test_learner_follows_estimator_conventions_and_checks_its_input(bingo, games
     )
     with pytest.raises(FacilitatorError, match="does not know: dance"):
         learn([bad], bingo)
+
+
+def test_a_known_versus_unknown_split_survives_json(tmp_path) -> None:
+    rows = [[NAN]] * 3 + [[1.0]] * 3
+    tree = fit_c45(rows, ["front"] * 3 + ["beside"] * 3, thin=[False])
+    again = type(tree).model_validate_json(tree.model_dump_json())
+    assert json.loads(tree.model_dump_json())["threshold"][0] is not None
+    assert again.majority(again.leaf([NAN]))[0] == "front"
+    assert again.majority(again.leaf([0.0]))[0] == "beside"
+
+
+def test_a_policy_from_a_newer_facilitator_asks_for_an_upgrade(bingo, games, tmp_path) -> None:
+    path = tmp_path / "policy.json"
+    learn(games[:1], bingo).save(path)
+    raw = json.loads(path.read_text())
+    raw["version"] = 9
+    path.write_text(json.dumps(raw))
+    with pytest.raises(DataFileError, match="newer facilitator.*upgrade"):
+        Policy.load(path, bingo)

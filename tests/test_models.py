@@ -102,10 +102,6 @@ SAMPLES: dict[type[BaseModel], BaseModel] = {
         label=StateLabel(activity_state="start", assistance_request="ANR", user_activity_state="x"),
         expected_behavior="wave",
     ),
-    StepResult: StepResult(
-        world=WorldState(k=0, robot=RobotState(), users=(user_state(0),)),
-        observation=observation(1),
-    ),
 }
 
 
@@ -275,3 +271,20 @@ def test_an_activity_needs_at_least_one_user() -> None:
         observation(users=())
     with pytest.raises(ValidationError, match="users"):
         WorldState(k=0, robot=RobotState(), users=())
+
+
+def test_step_result_builds_its_world_once_when_read_and_cannot_change() -> None:
+    built = []
+    world = WorldState(k=0, robot=RobotState(), users=(user_state(0),))
+
+    def build() -> WorldState:
+        built.append(1)
+        return world
+
+    result = StepResult(world=build, observation=observation(1))
+    assert built == [] and result.done is False
+    assert result.world is world and result.world is world
+    assert built == [1]
+    with pytest.raises(AttributeError, match="cannot be changed"):
+        result.events = ()  # type: ignore[misc]
+    assert StepResult(world=world, observation=observation(1)).world is world

@@ -7,7 +7,7 @@ implementation against this contract.
 """
 
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import ClassVar
 
 from facilitator.features import StateExtractor
@@ -21,17 +21,44 @@ from facilitator.models import (
 )
 
 
-class StepResult(FrozenModel):
-    """What one command did: the new world state, what the robot now observes, what happened."""
+class StepResult:
+    """What one command did: the new world state, what the robot now observes, what happened.
 
-    world: WorldState
-    observation: Observation
-    events: tuple[Event, ...] = ()
+    ``world`` may be given as a function that builds the world state: it then runs the first
+    time ``world`` is read, so a loop that needs only observations (a policy facilitating a
+    thousand games) never pays for ground-truth snapshots. A result cannot be changed.
+    """
+
+    __slots__ = ("_world", "events", "observation")
+
+    def __init__(
+        self,
+        *,
+        world: WorldState | Callable[[], WorldState],
+        observation: Observation,
+        events: Iterable[Event] = (),
+    ) -> None:
+        object.__setattr__(self, "_world", world)
+        object.__setattr__(self, "observation", observation)
+        object.__setattr__(self, "events", tuple(events))
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError(f"a StepResult cannot be changed (tried to set {name!r})")
+
+    @property
+    def world(self) -> WorldState:
+        """The world state after the command."""
+        if not isinstance(self._world, WorldState):
+            object.__setattr__(self, "_world", self._world())
+        return self._world  # type: ignore[return-value]
 
     @property
     def done(self) -> bool:
         """True once the activity has ended."""
-        return self.world.done
+        return self.observation.done
+
+    def __repr__(self) -> str:
+        return f"StepResult(observation={self.observation!r}, events={self.events!r})"
 
 
 class StateLabel(FrozenModel):

@@ -18,12 +18,16 @@ that :func:`facilitator.tree.summarise_leaves` turns into a :class:`~facilitator
 """
 
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 LEAF = -1
+#: The threshold of a split that sends every known value left and unknown values right. It is
+#: finite so that policies stay standard JSON.
+KNOWN = sys.float_info.max
 _EPS = 1e-9
 # C4.5 replaces a subtree by a leaf unless the subtree's estimate is lower by this much.
 _PRUNE_MARGIN = 0.1
@@ -177,7 +181,7 @@ class C45:
             gain = base - (sizes[0] * _entropy(total_known) + sizes[1] * _entropy(miss_counts)) / n
             info = float(_split_info(sizes, n))
             if info > _EPS:
-                out.append(_Split(f, math.inf, False, float(gain), float(gain) / info))
+                out.append(_Split(f, KNOWN, False, float(gain), float(gain) / info))
         return out
 
     # --- pruning ----------------------------------------------------------------------------

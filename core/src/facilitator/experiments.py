@@ -250,7 +250,10 @@ def scenario2(
         same += len(decisions) == 1
         if progress and i % 200 == 0:
             progress(i, len(held))
-    rule_sets = {tuple(policy.rules()) for *_, policy in learned}
+    # The same rules: the same conditions and behaviors, whatever the counts behind them.
+    rule_sets = {
+        tuple((r.label, r.conditions) for r in policy.document.rules) for *_, policy in learned
+    }
     return Scenario2(
         activity=activity.name,
         players=players,

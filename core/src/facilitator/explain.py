@@ -1,15 +1,17 @@
 """Policies in plain words: each leaf of the tree becomes a rule staff can read.
 
-Rules are simplified the way C4.5's rule post-processor does it: a condition is dropped when
-the demonstrations that satisfy the rest of the rule all agree with the rule anyway, so a rule
-keeps only the facts that matter ("if the card beside the robot shows bingo"). The tree itself
-still makes the decisions; the rules explain them.
+Each leaf is described, in the spirit of C4.5's rule post-processor, by the fewest facts its
+demonstrated steps share that set them apart from the steps of other behaviors ("if the card
+beside the robot shows bingo"). The tree itself still makes the decisions; the rules explain
+them.
 """
 
-import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+import numpy as np
+
+from facilitator.c45 import KNOWN
 from facilitator.features import FeatureSpec
 from facilitator.models import FrozenModel
 from facilitator.tree import LEAF, Tree
@@ -43,64 +45,66 @@ class Rule(FrozenModel):
     purity: float
 
 
-def _merge(conditions: list[Condition]) -> list[Condition]:
-    """Keep the tightest bound per feature and direction, in first-seen order."""
-    kept: dict[tuple[int, bool], Condition] = {}
-    for c in conditions:
-        key = (c.feature, c.op.startswith(">"))
-        old = kept.get(key)
-        if old is None:
-            kept[key] = c
-            continue
-        bound = max(old.value, c.value) if key[1] else min(old.value, c.value)
-        nan = old.op.endswith("nan") and c.op.endswith("nan")
-        op = (">" if key[1] else "<=") + ("nan" if nan else "")
-        kept[key] = Condition(feature=c.feature, op=op, value=bound)
-    return list(kept.values())
-
-
-def _simplify(
-    conditions: list[Condition], label: str, rows: Sequence[Sequence[float]], labels: Sequence[str]
-) -> list[Condition]:
-    def disagreeing(conds: list[Condition]) -> int:
-        return sum(
-            1
-            for row, y in zip(rows, labels, strict=True)
-            if y != label and all(c.holds(row) for c in conds)
-        )
-
-    wrong = disagreeing(conditions)
-    kept = list(conditions)
-    for condition in list(conditions):
-        trial = [c for c in kept if c is not condition]
-        if disagreeing(trial) <= wrong:
-            kept = trial
-    # "or unknown" only where unknown values really reach the rule.
-    matching = [row for row in rows if all(c.holds(row) for c in kept)]
+def _candidates(x: np.ndarray, members: np.ndarray) -> list[Condition]:
+    """Single-feature conditions that every step of a leaf satisfies."""
     out = []
-    for c in kept:
-        if c.op.endswith("nan") and not any(row[c.feature] != row[c.feature] for row in matching):
-            c = Condition(feature=c.feature, op=c.op[:-3], value=c.value)
-        out.append(c)
+    for f in range(x.shape[1]):
+        values = x[members, f]
+        unknown = np.isnan(values)
+        if unknown.all():
+            out.append(Condition(feature=f, op=">nan", value=KNOWN))
+            continue
+        if unknown.any():
+            continue
+        lo, hi = float(values.min()), float(values.max())
+        out.append(Condition(feature=f, op=">", value=lo - 0.5))
+        out.append(Condition(feature=f, op="<=", value=hi + 0.5))
     return out
 
 
+def _holds(condition: Condition, x: np.ndarray) -> np.ndarray:
+    column = x[:, condition.feature]
+    unknown = np.isnan(column)
+    with np.errstate(invalid="ignore"):
+        known = (
+            column > condition.value if condition.op.startswith(">") else column <= condition.value
+        )
+    return np.where(unknown, condition.op.endswith("nan"), known)
+
+
+def _describe(x: np.ndarray, members: np.ndarray, others: np.ndarray) -> list[Condition]:
+    """The fewest facts shared by a leaf's steps that set them apart from other behaviors.
+
+    Greedy, as C4.5's rule post-processor: take the fact that rules out the most steps of
+    other behaviors, then the next, until none is left. The description depends on what the
+    demonstrations showed, not on the order in which the tree happened to split.
+    """
+    chosen: list[Condition] = []
+    remaining = others.copy()
+    candidates = _candidates(x, members)
+    while remaining.any() and candidates:
+        excluded = [int((remaining & ~_holds(c, x)).sum()) for c in candidates]
+        best = max(range(len(candidates)), key=lambda i: (excluded[i], -i))
+        if excluded[best] == 0:
+            break
+        chosen.append(candidates.pop(best))
+        remaining &= _holds(chosen[-1], x)
+    return sorted(chosen, key=lambda c: c.feature)
+
+
 def tree_rules(tree: Tree, rows: Sequence[Sequence[float]], labels: Sequence[str]) -> list[Rule]:
-    """A simplified rule for every leaf that training steps reached."""
+    """A rule in the fewest words for every leaf that training steps reached."""
+    x = np.asarray(rows, dtype=float)
+    y = np.asarray(labels)
+    leaves = np.asarray([tree.leaf(row) for row in rows])
     out = []
-    for leaf, path in tree.paths():
+    for leaf, _ in tree.paths():
         if tree.feature[leaf] != LEAF or not sum(tree.counts[leaf]):
             continue
         label, support, purity = tree.majority(leaf)
-        conditions = _merge([Condition(feature=f, op=op, value=v) for f, op, v in path])
-        out.append(
-            Rule(
-                label=label,
-                conditions=tuple(_simplify(conditions, label, rows, labels)),
-                support=support,
-                purity=purity,
-            )
-        )
+        members = (leaves == leaf) & (y == label)
+        conditions = _describe(x, members, y != label)
+        out.append(Rule(label=label, conditions=tuple(conditions), support=support, purity=purity))
     return out
 
 
@@ -108,7 +112,7 @@ def say(spec: FeatureSpec, condition: Condition) -> str:
     """One condition in words."""
     above = condition.op.startswith(">")
     unknown = " or unknown" if condition.op.endswith("nan") else ""
-    if math.isinf(condition.value):  # a split that only separates unknown values from known ones
+    if condition.value >= KNOWN:  # a split that only separates unknown values from known ones
         return f"{spec.description}: {'unknown' if above else 'known'}"
     if spec.kind == "flag":
         answer = "yes" if above else "no"

@@ -54,18 +54,26 @@ class TableLine(FrozenModel):
     listed: bool = True
 
 
+_Key = tuple[str, str, str, str]  # activity state, assistance, user state, expected behavior
+
+
+def _key(label: StateLabel, expected: str) -> _Key:
+    # Plain tuples: hashing pydantic models on every step costs more than the policy's decision.
+    return (label.activity_state, label.assistance_request, label.user_activity_state, expected)
+
+
 @dataclass
 class Tally:
     """Table I, filled in step by step."""
 
     rows: tuple[TableRow, ...]
-    instances: Counter[tuple[StateLabel, str]] = field(default_factory=Counter)
-    successes: Counter[tuple[StateLabel, str]] = field(default_factory=Counter)
-    executed: dict[tuple[StateLabel, str], Counter[str]] = field(default_factory=dict)
+    instances: Counter[_Key] = field(default_factory=Counter)
+    successes: Counter[_Key] = field(default_factory=Counter)
+    executed: dict[_Key, Counter[str]] = field(default_factory=dict)
 
     def add(self, label: StateLabel, expected: Command, executed: Command) -> bool:
         """Count one step; returns whether the executed command was the expected one."""
-        key = (label, expected.behavior)
+        key = _key(label, expected.behavior)
         ok = expected == executed
         self.instances[key] += 1
         self.successes[key] += ok
@@ -84,19 +92,18 @@ class Tally:
 
     def lines(self) -> list[TableLine]:
         """The table: Table I's rows in order, then any situation Table I does not list."""
-        keys = [(row.label, row.expected_behavior) for row in self.rows]
-        extra = sorted(set(self.instances) - set(keys), key=lambda k: (k[0].activity_state, k[1]))
+        keys = [_key(row.label, row.expected_behavior) for row in self.rows]
+        extra = sorted(set(self.instances) - set(keys))
         out = []
         for key in [*keys, *extra]:
-            label, expected = key
             n = self.instances.get(key, 0)
             executed = self.executed.get(key)
             out.append(
                 TableLine(
-                    activity_state=label.activity_state,
-                    assistance_request=label.assistance_request,
-                    user_activity_state=label.user_activity_state,
-                    expected_behavior=expected,
+                    activity_state=key[0],
+                    assistance_request=key[1],
+                    user_activity_state=key[2],
+                    expected_behavior=key[3],
                     executed_behavior=executed.most_common(1)[0][0] if executed else "",
                     success_rate=self.successes.get(key, 0) / n if n else 0.0,
                     instances=n,

@@ -21,7 +21,7 @@ from sklearn.base import BaseEstimator
 from sklearn.tree import DecisionTreeClassifier
 
 from facilitator.activity import Activity
-from facilitator.c45 import C45
+from facilitator.c45 import C45, KNOWN
 from facilitator.errors import FacilitatorError
 from facilitator.explain import Rule, tree_rules
 from facilitator.features import FeatureSpec
@@ -134,7 +134,7 @@ class DecisionTreeLearner(BaseEstimator):
                 int(f) if c != LEAF else LEAF
                 for f, c in zip(t.feature, t.children_left, strict=True)
             ],
-            [float(v) for v in t.threshold],
+            [min(float(v), KNOWN) for v in t.threshold],  # scikit-learn marks such splits inf
             [int(v) for v in t.children_left],
             [int(v) for v in t.children_right],
             [bool(v) for v in t.missing_go_to_left],

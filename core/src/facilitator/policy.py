@@ -141,6 +141,12 @@ class Policy:
             raise DataFileError(f"{path}: not a policy file ({exc})") from None
         if not isinstance(raw, dict) or raw.get("format") != POLICY_FORMAT:
             raise DataFileError(f"{path}: not a facilitator policy file")
+        version = raw.get("version")
+        if isinstance(version, int) and version > POLICY_VERSION:
+            raise DataFileError(
+                f"{path}: written by a newer facilitator (policy format {version}; this one "
+                f"reads {POLICY_VERSION}); upgrade facilitator to use it"
+            )
         if raw.get("activity") != activity.name:
             raise DataFileError(
                 f"{path}: this policy is for activity {raw.get('activity')!r}, "

@@ -6,7 +6,8 @@ their card out of the robot's view. The robot reads a card only while it is besi
 who asked for help and the card is in view; otherwise that player's state is *occluded*.
 """
 
-from collections.abc import Sequence
+import functools
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -50,6 +51,7 @@ _COVERAGE_SCHEDULE = (
 _CAREFUL = Habits(miss=0.0, wrong=0.0, press=0.0, hide=0.0)
 
 
+@functools.cache
 def seat_location(seat: int, players: int) -> Point:
     """Where seat ``seat`` is: players sit in a row 3 m in front of the robot, 1 m apart."""
     return Point(x=3.0, y=round(seat - (players - 1) / 2, 2))
@@ -119,7 +121,8 @@ class BingoSimulator(Simulator):
         if self._k >= MAX_STEPS and not self._done:
             self._done = True
             events.append(Event(kind="timeout", text=f"the game was stopped after {self._k} steps"))
-        return StepResult(world=self.world, observation=self.observe(), events=tuple(events))
+        # The world model is built only if someone reads it (see StepResult).
+        return StepResult(world=self._capture(), observation=self.observe(), events=events)
 
     def _target(self, command: Command, wants_target: bool) -> Player | None:
         if not wants_target:
@@ -262,33 +265,49 @@ class BingoSimulator(Simulator):
     @property
     def world(self) -> BingoWorld:
         """The ground truth: every card, every marker, who asked for help and whether seen."""
-        users = tuple(
-            UserState(
-                id=p.id,
-                name=p.name,
-                seat=p.seat,
-                location=seat_location(p.seat, len(self._players)),
-                activity_state=rules.card_state(self._cards[p.seat], p.marked, self._called),
-                assistance_request=p.request_since is not None,
-                request_since=p.request_since,
-                visible=p.visible,
-            )
+        return self._capture()()
+
+    def _capture(self) -> Callable[[], BingoWorld]:
+        """The world state as it is now, built into a model only when the result is called."""
+        players = len(self._players)
+        cards, called = self._cards, tuple(self._called)
+        users = [
+            (p.id, p.name, p.seat, frozenset(p.marked), p.request_since, p.visible)
             for p in self._players
-        )
-        return BingoWorld(
-            k=self._k,
-            robot=self._robot,
-            users=users,
-            done=self._done,
-            cards=self._cards,
-            marked=tuple(tuple(sorted(p.marked)) for p in self._players),
-            called=tuple(self._called),
-            greeted=self._greeted,
-            calls_since_joke=self._since_joke,
-            jokes_told=self._jokes,
-            winner=self._winner,
-            farewell=self._farewell,
-        )
+        ]
+        fields = {
+            "k": self._k,
+            "robot": self._robot,
+            "done": self._done,
+            "cards": cards,
+            "called": called,
+            "greeted": self._greeted,
+            "calls_since_joke": self._since_joke,
+            "jokes_told": self._jokes,
+            "winner": self._winner,
+            "farewell": self._farewell,
+        }
+
+        def build() -> BingoWorld:
+            return BingoWorld(
+                users=tuple(
+                    UserState(
+                        id=uid,
+                        name=name,
+                        seat=seat,
+                        location=seat_location(seat, players),
+                        activity_state=rules.card_state(cards[seat], marked, called),
+                        assistance_request=since is not None,
+                        request_since=since,
+                        visible=visible,
+                    )
+                    for uid, name, seat, marked, since, visible in users
+                ),
+                marked=tuple(tuple(sorted(user[3])) for user in users),
+                **fields,
+            )
+
+        return build
 
     def observe(self) -> BingoObservation:
         """What the robot perceives: every button, and the card of the player it is helping."""
