@@ -14,8 +14,6 @@ from textual.widgets import (
     Header,
     Input,
     Label,
-    RadioButton,
-    RadioSet,
     Static,
 )
 
@@ -87,13 +85,11 @@ class SetupScreen(Screen[None]):
                     placeholder="optional: Mary, John, … (one per player)",
                 )
                 yield Label("Game")
-                with RadioSet(id="game"):
-                    yield RadioButton("Random game", value=not s.coverage, id="game-random")
-                    yield RadioButton(
-                        "Coverage game (every situation occurs)",
-                        value=s.coverage,
-                        id="game-coverage",
-                    )
+                yield Checkbox(
+                    "Coverage game: every situation occurs",
+                    value=s.coverage,
+                    id="coverage-game",
+                )
                 yield Label("Seed")
                 yield Input(str(s.seed), id="seed", type="integer")
                 yield Label("Your name")
@@ -111,7 +107,7 @@ class SetupScreen(Screen[None]):
                     ("Tab", "bold reverse"),
                     " next field  ",
                     ("Space", "bold reverse"),
-                    " choose  ",
+                    " ticks a box  ",
                     ("Enter", "bold reverse"),
                     " start  ",
                     ("ctrl+r", "bold reverse"),
@@ -148,7 +144,7 @@ class SetupScreen(Screen[None]):
                 self.query_one("#demonstrator", Input).value,
                 self.query_one("#players", Input).value,
                 self.query_one("#names", Input).value,
-                self.query_one("#game-coverage", RadioButton).value,
+                self.query_one("#coverage-game", Checkbox).value,
                 self.query_one("#seed", Input).value,
             )
         except FacilitatorError as exc:

@@ -34,7 +34,7 @@ class WatchScreen(Screen[None]):
     # No widget takes the keys: they go to the screen, where each behavior has its own.
     AUTO_FOCUS = ""
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("space", "play_pause", "Play/pause"),
+        Binding("space", "play_pause", "Play"),
         Binding("s,right", "step", "Step"),
         Binding("plus,equals_sign", "faster", "Faster", show=False),
         Binding("minus", "slower", "Slower", show=False),
@@ -62,7 +62,7 @@ class WatchScreen(Screen[None]):
             panel.border_title = s.activity.title
             yield panel
         with Horizontal(id="bottom"):
-            tally = TallyTable(s.repertoire, id="tally")
+            tally = TallyTable(s.repertoire, compact=True, id="tally")
             tally.border_title = "Table I so far"
             tally.can_focus = False
             yield tally
@@ -185,7 +185,20 @@ class WatchScreen(Screen[None]):
             )
         self.query_one("#room", RoomView).show(run.observation, run.world, says)
         self.query_one("#panel").show(run.observation, run.world)  # type: ignore[attr-defined]
-        self.query_one("#tally", TallyTable).show(run.tally.lines())
+        table = self.query_one("#tally", TallyTable)
+        lines = run.tally.lines()
+        table.show(lines)
+        if self.last is not None:  # the cursor follows the situation just tallied
+            label = self.last.record.label
+            expected = self.last.record.expected.behavior
+            for row, line in enumerate(lines):
+                situation = (line.activity_state, line.assistance_request, line.user_activity_state)
+                if (
+                    situation
+                    == (label.activity_state, label.assistance_request, label.user_activity_state)
+                    and line.expected_behavior == expected
+                ):
+                    table.move_cursor(row=row, animate=False)
         self._status()
 
     def _status(self) -> None:

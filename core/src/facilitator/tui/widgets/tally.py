@@ -7,10 +7,12 @@ from textual.widget import Widget
 from textual.widgets import DataTable
 
 from facilitator.interaction import TableLine
-from facilitator.models import Repertoire
+from facilitator.models import OCCLUDED, Repertoire
 
 # Success and instances first, so that a narrow terminal still shows them without scrolling.
 COLUMNS = ("Success", "N", "Activity state", "Request", "User state", "Expected", "Executed")
+#: The compact table (live, beside the room) puts the situation in one column.
+COMPACT_COLUMNS = ("Success", "N", "Situation", "Expected")
 #: From this terminal width on, behaviors go by their titles; below it by their short names.
 WIDE = 110
 
@@ -43,12 +45,13 @@ def short(text: str, limit: int = 32) -> str:
 class TallyTable(DataTable):
     """The paper's Table I, refreshed as steps are tallied."""
 
-    def __init__(self, repertoire: Repertoire, **kwargs) -> None:
+    def __init__(self, repertoire: Repertoire, *, compact: bool = False, **kwargs) -> None:
         super().__init__(cursor_type="row", zebra_stripes=True, **kwargs)
         self.titles = {b.name: b.title for b in repertoire.behaviors}
+        self.compact = compact
 
     def on_mount(self) -> None:
-        self.add_columns(*COLUMNS)
+        self.add_columns(*(COMPACT_COLUMNS if self.compact else COLUMNS))
 
     def title(self, behavior: str) -> str:
         """A behavior as the table names it: its title when there is room, else its name."""
@@ -62,13 +65,20 @@ class TallyTable(DataTable):
             style = ""
             if highlight_misses and line.instances and line.success_rate < 1.0:
                 style = "bold $text-error"
-            cells = (
-                rate,
-                str(line.instances),
-                line.activity_state,
-                line.assistance_request,
-                line.user_activity_state.replace("_", " "),
-                self.title(line.expected_behavior),
-                self.title(line.executed_behavior) if line.instances else "—",
-            )
+            user_state = line.user_activity_state.replace("_", " ")
+            if self.compact:
+                situation = f"{line.activity_state} {line.assistance_request}"
+                if line.user_activity_state != OCCLUDED:
+                    situation += f" {user_state}"
+                cells = (rate, str(line.instances), situation, self.title(line.expected_behavior))
+            else:
+                cells = (
+                    rate,
+                    str(line.instances),
+                    line.activity_state,
+                    line.assistance_request,
+                    user_state,
+                    self.title(line.expected_behavior),
+                    self.title(line.executed_behavior) if line.instances else "—",
+                )
             self.add_row(*(themed(self, c, style) for c in cells))
