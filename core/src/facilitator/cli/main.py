@@ -23,6 +23,8 @@ COMMANDS = (
     "learn",
     "rules",
     "facilitate",
+    "cards",
+    "perceive",
 )
 
 

@@ -43,7 +43,8 @@ _MARKER_SLACK: Final = 0.1  # how far (in cells) a marker's box may reach past i
 _LINE_FADED: Final = 0.4  # a line pixel keeping less of the card's typical line darkness is hidden
 _LINE_HIDDEN: Final = 0.25  # share of a line segment that may be hidden
 _MIN_BLOB: Final = 0.08  # smaller blobs (in cells²) are noise
-_MISSING_EDGES: Final = 0.2  # share of a cell's printed edges that may be missing
+_SPILL: Final = 0.03  # out-of-place pixels (in cells²) just past a marker's cell: no marker
+_MISSING_EDGES: Final = 0.1  # share of a cell's printed edges that may be missing
 _MISSING_RATIO: Final = 0.35  # an edge weaker than this share of the card's typical one is missing
 _MIN_CONTRAST: Final = 0.35  # typical edge strength against the template's, below it: too blurred
 
@@ -58,6 +59,7 @@ def _disc(diameter: float) -> np.ndarray:
 _CLOSE: Final = _disc(0.25 * CELL)
 _OPEN: Final = _disc(0.2 * CELL)
 _GROW: Final = _disc(0.2 * CELL)
+_SPILL_REACH: Final = _disc(0.3 * CELL)
 
 # Blobs are cut along the grid's lines (three pixels wide) and everything outside the grid is
 # left out, so markers in neighbouring cells, or next to the header, stay apart.
@@ -137,6 +139,9 @@ class GridTemplate:
         smooth = cv2.GaussianBlur(grey, (0, 0), 0.7)
         self.gradient = _gradient(smooth)
         self.edges = self.gradient > 0.3 * float(self.gradient.max())
+        # The printed header band, the only colour the view should show around the grid.
+        self.header = _CUTS & (grey < 0.6)
+        self.header[_OFFSET - 1 :, :] = False
 
 
 def _balanced(view: np.ndarray, template: GridTemplate) -> np.ndarray:
@@ -149,8 +154,20 @@ def _balanced(view: np.ndarray, template: GridTemplate) -> np.ndarray:
     return smooth.astype(np.float32) * (1 / np.maximum(white.astype(np.float32), 1.0))
 
 
-def read_grid(view: np.ndarray, template: GridTemplate) -> GridReading:
-    """Which cells of the straightened ``view`` carry a marker, or why that cannot be told."""
+@dataclass(frozen=True)
+class _Look:
+    """Per-pixel measures of the straightened view, computed once."""
+
+    saturation: np.ndarray
+    colourful: np.ndarray
+    red_hue: np.ndarray  # hue between orange and magenta
+    reddish: np.ndarray  # a red hue, saturated and lit
+    relative: np.ndarray  # brightness against the paper around the pixel
+    differs: np.ndarray  # not what paper looks like
+    spill: np.ndarray  # differs from what the template shows there (header included)
+
+
+def _look(view: np.ndarray, template: GridTemplate) -> _Look:
     balanced = _balanced(view, template)
     blue, green, red = cv2.split(balanced)
     top = cv2.max(cv2.max(blue, green), red)
@@ -160,16 +177,26 @@ def read_grid(view: np.ndarray, template: GridTemplate) -> GridReading:
     # Dark pixels (ink, shadow) have no reliable colour: only lit ones count as colourful.
     colourful = (saturation > _SATURATED) & (top > _LIT)
     differs = colourful | (template.paper & (relative < _PAPER_DARKER))
+    scaled = np.clip(balanced * 255, 0, 255).astype(np.uint8)
+    hue = cv2.cvtColor(scaled, cv2.COLOR_BGR2HSV)[..., 0]
+    red_hue = (hue <= 22) | (hue >= 150)
+    reddish = colourful & (saturation > _MARKER_SATURATION) & red_hue
+    # The blue header is colourful by design: there only something reddish is out of place.
+    spill = np.where(template.header, reddish, differs)
+    return _Look(saturation, colourful, red_hue, reddish, relative, differs, spill)
 
-    hidden = _hidden_line(relative)
+
+def read_grid(view: np.ndarray, template: GridTemplate) -> GridReading:
+    """Which cells of the straightened ``view`` carry a marker, or why that cannot be told."""
+    look = _look(view, template)
+    hidden = _hidden_line(look.relative)
     if hidden is not None:
         return GridReading(None, f"something lies across {hidden}")
 
-    differs[_CUTS] = False
-    blobs = cv2.morphologyEx(differs.astype(np.uint8), cv2.MORPH_CLOSE, _CLOSE)
+    inside = look.differs & ~_CUTS
+    blobs = cv2.morphologyEx(inside.astype(np.uint8), cv2.MORPH_CLOSE, _CLOSE)
     blobs[_CUTS] = 0
     blobs = cv2.morphologyEx(blobs, cv2.MORPH_OPEN, _OPEN)
-    hue = _hue(balanced)
 
     marked: set[tuple[int, int]] = set()
     under_markers = np.zeros((VIEW, VIEW), np.uint8)
@@ -185,7 +212,7 @@ def read_grid(view: np.ndarray, template: GridTemplate) -> GridReading:
             continue  # on the paper around the grid, where nothing is read
         mask = np.zeros((VIEW, VIEW), np.uint8)
         cv2.drawContours(mask, [contour], -1, 1, -1)
-        problem = _not_a_marker(contour, mask, area, (row, column), hue, saturation)
+        problem = _not_a_marker(contour, mask, area, (row, column), look)
         if problem is not None:
             return GridReading(None, f"something covers cell ({row + 1}, {column + 1}): {problem}")
         if (row, column) in marked:
@@ -236,19 +263,8 @@ def _hidden_line(relative: np.ndarray) -> str | None:
     return _SEGMENT_NAMES[int(np.argmax(hidden))] if hidden.any() else None
 
 
-def _hue(balanced: np.ndarray) -> np.ndarray:
-    """OpenCV hue (0–180) of the balanced view."""
-    scaled = np.clip(balanced * 255, 0, 255).astype(np.uint8)
-    return cv2.cvtColor(scaled, cv2.COLOR_BGR2HSV)[..., 0]
-
-
 def _not_a_marker(
-    contour: np.ndarray,
-    mask: np.ndarray,
-    area: float,
-    cell: tuple[int, int],
-    hue: np.ndarray,
-    saturation: np.ndarray,
+    contour: np.ndarray, mask: np.ndarray, area: float, cell: tuple[int, int], look: _Look
 ) -> str | None:
     """Why a blob in ``cell`` is not a marker, or None if it is one."""
     row, column = cell
@@ -265,14 +281,25 @@ def _not_a_marker(
         _MARKER_ASPECT[0] <= w / h <= _MARKER_ASPECT[1]
     ):
         return "it is not round"
+    # A fingertip is round too, but the finger goes on past the cell's border.
+    around = cv2.dilate(mask, _SPILL_REACH).astype(bool)
+    rows, columns = _cell_slices(row, column)
+    around[rows, columns] = False
+    if np.count_nonzero(around & look.spill) > _SPILL * CELL**2:
+        return "it goes on past the cell's border"
     inside = mask.astype(bool)
-    if float(np.median(saturation[inside])) < _MARKER_SATURATION:
+    if float(np.median(look.saturation[inside])) < _MARKER_SATURATION:
         return "it is not coloured like a marker"
-    hues = hue[inside].astype(np.int16)
-    reddish = np.mean((hues <= 22) | (hues >= 150))  # orange through red to magenta
-    if reddish < 0.6:
+    tinted = inside & look.colourful  # the ink under a translucent marker has no hue
+    if not tinted.any() or np.mean(look.red_hue[tinted]) < 0.6:
         return "it is not red"
     return None
+
+
+def _cell_slices(row: int, column: int) -> tuple[slice, slice]:
+    """The cell's own pixels in the straightened view, its border lines included."""
+    y0, x0 = _OFFSET + row * CELL, _OFFSET + column * CELL
+    return slice(y0 - 1, y0 + CELL + 2), slice(x0 - 1, x0 + CELL + 2)
 
 
 def _check_print(

@@ -6,14 +6,14 @@ card back to its numbers without knowing how the card was drawn.
 """
 
 import json
-import os
-import tempfile
+import re
 from pathlib import Path
 from typing import Literal, Self
 
-from pydantic import Field, TypeAdapter, ValidationError, model_validator
+from pydantic import Field, TypeAdapter, model_validator
 
 from facilitator.errors import DataFileError
+from facilitator.jsonio import atomic_write_text, read_json_model
 from facilitator.models import FrozenModel
 from facilitator_bingo.perception.layout import ARUCO_DICTIONARY, CORNERS, marker_id
 from facilitator_bingo.rules import SIZE, Card
@@ -91,41 +91,28 @@ class CardManifest(FrozenModel):
 
 
 MANIFEST_ADAPTER: TypeAdapter[CardManifest] = TypeAdapter(CardManifest)
+# A list holding only numbers: a row of the card, or a point.
+_NUMBER_LIST = re.compile(r"\[\s*([-+0-9.eE,\s]+?)\s*\]")
 
 
-def write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder, never half."""
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            stream.write(data)
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
+def manifest_json(manifest: CardManifest) -> str:
+    """The manifest as indented JSON with each list of numbers on one line."""
+    text = json.dumps(manifest.model_dump(mode="json"), indent=1)
+    return _NUMBER_LIST.sub(_one_line, text)
+
+
+def _one_line(match: re.Match[str]) -> str:
+    return "[" + ", ".join(part.strip() for part in match.group(1).split(",")) + "]"
 
 
 def save_manifest(manifest: CardManifest, path: Path) -> None:
-    """Write a manifest as indented JSON, atomically."""
-    text = json.dumps(manifest.model_dump(mode="json"), indent=1) + "\n"
-    write_atomic(path, text.encode())
+    """Write a manifest as JSON, atomically."""
+    atomic_write_text(Path(path), manifest_json(manifest) + "\n")
 
 
 def load_manifest(path: Path) -> CardManifest:
     """Read one manifest; a bad file raises :class:`DataFileError` naming file and field."""
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise DataFileError(f"{path}: cannot read card manifest ({exc.strerror})") from None
-    try:
-        return MANIFEST_ADAPTER.validate_json(raw)
-    except ValidationError as exc:
-        error = exc.errors()[0]
-        where = ".".join(str(part) for part in error["loc"]) or "file"
-        raise DataFileError(
-            f"{path}: not a card manifest ({where}: {error['msg']}); "
-            "write cards with 'facilitator cards bingo'"
-        ) from None
+    return read_json_model(Path(path), MANIFEST_ADAPTER, "card manifest")
 
 
 def load_manifests(folder: Path) -> tuple[CardManifest, ...]:

@@ -141,7 +141,7 @@ def card_manifest(
             Fiducial(
                 corner=name,
                 id=layout.marker_id(slot, corner),
-                points=tuple((float(x), float(y)) for x, y in points),
+                points=tuple((round(float(x), 2), round(float(y), 2)) for x, y in points),
             )
         )
     return CardManifest(

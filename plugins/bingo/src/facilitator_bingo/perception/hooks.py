@@ -1,0 +1,138 @@
+"""Bingo's perception hooks: what ``BingoActivity.perception()`` returns.
+
+- printable cards: a PNG per player at 300 dpi with its JSON manifest, and all of them in one
+  PDF, one card per Letter page at true size;
+- the card reader (:class:`~facilitator_bingo.perception.reader.CardReader`);
+- the help-request detector (:class:`~facilitator_bingo.perception.requests.RequestDetector`)
+  with seats from the room layout, a saved calibration, or a calibration frame;
+- player identity from the card and the seat: card ``card-N`` is dealt to seat ``N - 1``, as
+  in the simulator. No face recognizer is built in; :meth:`identity_recognizer` is where one
+  would be returned.
+"""
+
+import re
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from facilitator.errors import DataFileError, FacilitatorError
+from facilitator.models import Observation
+from facilitator.perception import (
+    Frame,
+    IdentityRecognizer,
+    Perception,
+    RequestDetector,
+    StateReader,
+)
+from facilitator_bingo.rules import session_cards
+
+if TYPE_CHECKING:
+    from facilitator_bingo.perception.seats import SeatMap
+
+_CARD_ID = re.compile(r"^card-(\d+)$")
+_IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
+
+
+def card_slot(card_id: str) -> int | None:
+    """The session slot of a card id: ``card-3`` → 2; None for anything else."""
+    match = _CARD_ID.match(card_id)
+    return int(match.group(1)) - 1 if match and int(match.group(1)) >= 1 else None
+
+
+class BingoPerception(Perception):
+    """The Bingo plugin's perception hooks; cheap to make, OpenCV loads on first use."""
+
+    def render_materials(self, folder: Path, *, seed: int, players: int) -> tuple[Path, ...]:
+        """Write ``card-N.png``, ``card-N.json`` for each player and ``cards.pdf``."""
+        from facilitator_bingo.perception import layout
+        from facilitator_bingo.perception.files import write_bytes_atomic, write_png
+        from facilitator_bingo.perception.manifest import save_manifest
+        from facilitator_bingo.perception.pdf import pages_pdf
+        from facilitator_bingo.perception.render import DPI, card_manifest, render_card
+
+        if not 1 <= players <= layout.MAX_CARDS:
+            raise FacilitatorError(
+                f"--players must be between 1 and {layout.MAX_CARDS} (the cards' fiducials "
+                f"number {layout.MAX_CARDS} cards a session), got {players}"
+            )
+        folder = Path(folder)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise DataFileError(f"{folder}: cannot create the folder ({exc.strerror})") from None
+        written: list[Path] = []
+        images = []
+        for slot, card in enumerate(session_cards(seed, players)):
+            image = render_card(card, slot=slot, seed=seed)
+            png = folder / f"{card.card_id}.png"
+            write_png(png, image, DPI)
+            manifest = folder / f"{card.card_id}.json"
+            save_manifest(card_manifest(card, slot=slot, seed=seed, image=png.name), manifest)
+            written += [png, manifest]
+            images.append(image)
+        pdf = folder / "cards.pdf"
+        write_bytes_atomic(pdf, pages_pdf(images, DPI, f"Bingo cards, session {seed}"))
+        return (*written, pdf)
+
+    def load_frame(self, path: Path, *, ir: bool = False) -> Frame:
+        """Read a PNG or JPEG as a BGR camera frame, or a grey IR frame."""
+        from facilitator_bingo.perception.files import load_frame
+
+        return load_frame(Path(path), ir=ir)
+
+    def state_reader(self, *, materials: Path | None = None, seed: int = 0) -> StateReader:
+        """A card reader for the cards in ``materials``, or for those dealt from ``seed``."""
+        from facilitator_bingo.perception.reader import CardReader
+        from facilitator_bingo.perception.session import CardSession
+
+        session = CardSession.from_folder(materials) if materials else CardSession(seed)
+        return CardReader(session)
+
+    def request_detector(
+        self, *, seats: Path | None = None, players: int | None = None
+    ) -> RequestDetector:
+        """A help-request detector.
+
+        ``seats`` is a seat map saved as JSON, or an IR frame in which every player shows their
+        triangle (calibrated on the spot); without it, the simulator's room layout for
+        ``players`` players (four by default) seen by the default IR camera.
+        """
+        from facilitator_bingo.perception.requests import TriangleDetector
+
+        return TriangleDetector(self.seat_map(seats=seats, players=players))
+
+    def seat_map(self, *, seats: Path | None = None, players: int | None = None) -> "SeatMap":
+        """The seat map :meth:`request_detector` uses (see there)."""
+        from facilitator_bingo.perception.requests import calibrate, find_triangles
+        from facilitator_bingo.perception.seats import SeatMap
+        from facilitator_bingo.simulator import seat_location
+
+        def room(count: int) -> SeatMap:
+            return SeatMap.from_room([seat_location(s, count) for s in range(count)])
+
+        if players is not None and players < 1:
+            raise FacilitatorError(f"--players must be at least 1, got {players}")
+        if seats is None:
+            return room(players or 4)
+        seats = Path(seats)
+        if seats.suffix.lower() in _IMAGE_SUFFIXES:
+            frame = self.load_frame(seats, ir=True)
+            count = players or len(find_triangles(frame))
+            if count == 0:
+                raise DataFileError(
+                    f"{seats}: shows no reflective triangle; calibrate from a frame in which "
+                    "every player shows their triangle"
+                )
+            try:
+                return calibrate(frame, room(count))
+            except DataFileError as exc:
+                raise DataFileError(f"{seats}: {exc}") from None
+        return SeatMap.load(seats)
+
+    def identity_recognizer(self) -> IdentityRecognizer | None:
+        """None: the card's identifier and the seat identify Bingo players."""
+        return None
+
+    def card_owner(self, card_id: str, observation: Observation) -> str | None:
+        """The user sitting in the seat card ``card_id`` was dealt to."""
+        slot = card_slot(card_id)
+        return next((u.id for u in observation.users if u.seat == slot), None)
