@@ -4,6 +4,7 @@ The app itself only switches between screens and keeps the :class:`ActivitySessi
 share; each screen lives in :mod:`facilitator.tui.screens`.
 """
 
+import gc
 from pathlib import Path
 from typing import ClassVar
 
@@ -24,6 +25,16 @@ from facilitator.tui.screens.setup import SetupScreen
 from facilitator.tui.screens.teach import TeachScreen
 from facilitator.tui.screens.watch import WatchScreen
 from facilitator.tui.session import ActivitySession, StartOptions
+
+
+def _freeze_heap() -> None:
+    """Collect once now, then keep the survivors out of later collections.
+
+    A full collection walks every object made at start-up (Textual, pydantic, the plugin) and
+    would stall a key press by about 0.1 s; frozen, they are skipped.
+    """
+    gc.collect()
+    gc.freeze()
 
 
 class TeachingApp(App[None]):
@@ -137,6 +148,7 @@ class TeachingApp(App[None]):
         if not self.is_screen_installed("demonstrate"):
             self.install_screen(DemonstrateScreen(self.session), "demonstrate")
         self._replace_top("demonstrate")
+        self.call_after_refresh(_freeze_heap)
 
     def _replace_top(self, screen, callback=None) -> None:
         """Show ``screen`` instead of the current one; a dialog (with ``callback``) goes on top."""
