@@ -27,7 +27,9 @@ def facilitator_register_activities(register: Callable[[Activity], None]) -> Non
 
 
 @hookspec
-def facilitator_register_robot_backends(register: Callable[[str, Callable[[], object]], None]) -> None:
+def facilitator_register_robot_backends(
+    register: Callable[[str, Callable[[], object]], None],
+) -> None:
     """Register robot backends by calling ``register(name, factory)``; the simulator is built in."""
 
 
