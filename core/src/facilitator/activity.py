@@ -8,9 +8,12 @@ implementation against this contract.
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Sequence
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 from facilitator.features import StateExtractor
+
+if TYPE_CHECKING:
+    from facilitator.perception import Perception
 from facilitator.models import (
     Command,
     Event,
@@ -157,6 +160,7 @@ class Activity(ABC):
     def table_rows(self) -> tuple[TableRow, ...]:
         """Every row of Table I, in the paper's order."""
 
-    def perception(self) -> object | None:
-        """The activity's perception hooks for real sensors, or None if it has none yet."""
+    def perception(self) -> "Perception | None":
+        """The activity's perception hooks for real sensors (see :mod:`facilitator.perception`),
+        or None if it has none yet."""
         return None

@@ -1,6 +1,6 @@
 """The Bingo activity: ties the repertoire, simulator, extractor and Table I together."""
 
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 from facilitator.activity import Activity, StateLabel, TableRow
 from facilitator.models import Command, Repertoire
@@ -9,6 +9,9 @@ from facilitator_bingo.behaviors import REPERTOIRE
 from facilitator_bingo.extractor import BingoExtractor
 from facilitator_bingo.simulator import BingoSimulator
 from facilitator_bingo.world import BingoObservation
+
+if TYPE_CHECKING:
+    from facilitator_bingo.perception import BingoPerception
 
 
 class BingoActivity(Activity):
@@ -51,3 +54,9 @@ class BingoActivity(Activity):
     def table_rows(self) -> tuple[TableRow, ...]:
         """Table I's eleven rows."""
         return instructed.TABLE_ROWS
+
+    def perception(self) -> "BingoPerception":
+        """Printable cards, the card reader and the IR help-request detector."""
+        from facilitator_bingo.perception import BingoPerception
+
+        return BingoPerception()
