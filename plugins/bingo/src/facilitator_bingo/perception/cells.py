@@ -37,7 +37,8 @@ _SATURATED: Final = 0.22  # a pixel this colourful differs from the paper
 _LIT: Final = 0.3  # darker pixels' colour is noise
 _MARKER_SATURATION: Final = 0.25
 _MARKER_AREA: Final = (0.12, 0.8)  # share of a cell
-_MARKER_FILL: Final = 0.6  # share of the smallest circle around the blob it fills
+_MARKER_FILL: Final = 0.6  # share of the smallest circle around the blob its outline fills
+_MARKER_SOLIDITY: Final = 0.75  # share of its outline the blob fills
 _MARKER_ASPECT: Final = (0.6, 1.6)
 _MARKER_SLACK: Final = 0.1  # how far (in cells) a marker's box may reach past its cell
 _LINE_FADED: Final = 0.4  # a line pixel keeping less of the card's typical line darkness is hidden
@@ -134,6 +135,7 @@ class GridTemplate:
         """``grey``: the drawn grid as float32 in [0, 1], VIEW × VIEW."""
         self.grey = grey
         self.paper = cv2.erode((grey > 0.75).astype(np.uint8), _K3) > 0
+        self.paper_core = cv2.erode(self.paper.astype(np.uint8), _K3, iterations=2) > 0
         # Every third paper pixel is plenty to measure the paper's colour.
         self.paper_sample = self.paper & (np.arange(grey.size).reshape(grey.shape) % 3 == 0)
         smooth = cv2.GaussianBlur(grey, (0, 0), 0.7)
@@ -144,9 +146,21 @@ class GridTemplate:
         self.header[_OFFSET - 1 :, :] = False
 
 
+def _noise(view: np.ndarray, template: GridTemplate) -> float:
+    """Sensor noise on the paper, as a share of the paper's brightness (robust estimate)."""
+    grey = cv2.cvtColor(view, cv2.COLOR_BGR2GRAY).astype(np.float32)
+    fine = (grey - cv2.GaussianBlur(grey, (0, 0), 1.5))[template.paper_core]
+    level = float(np.median(grey[template.paper_core])) if fine.size else 1.0
+    return 1.4826 * float(np.median(np.abs(fine))) / max(level, 1.0) if fine.size else 0.0
+
+
 def _balanced(view: np.ndarray, template: GridTemplate) -> np.ndarray:
-    """The view in float, smoothed and white-balanced against the card's paper."""
-    smooth = cv2.GaussianBlur(view, (0, 0), 0.8)
+    """The view in float, smoothed and white-balanced against the card's paper.
+
+    A dim, noisy view is smoothed more, so noise does not form blobs that look like markers.
+    """
+    sigma = float(np.clip(0.8 + 10 * (_noise(view, template) - 0.05), 0.8, 1.6))
+    smooth = cv2.GaussianBlur(view, (0, 0), sigma)
     paper = smooth[template.paper_sample]
     brightness = paper.sum(axis=1, dtype=np.int32)
     lit = paper[brightness >= np.median(brightness)]
@@ -276,9 +290,14 @@ def _not_a_marker(
     low, high = _MARKER_AREA
     if not low <= area <= high:
         return f"it is {area:.2f} of a cell, no marker's size"
+    # A translucent marker on a number can look notched where the print shows through: the
+    # outline (convex hull) must be round, and the blob must fill most of it.
     _, radius = cv2.minEnclosingCircle(contour)
-    if area * CELL**2 < _MARKER_FILL * np.pi * radius**2 or not (
-        _MARKER_ASPECT[0] <= w / h <= _MARKER_ASPECT[1]
+    hull = cv2.contourArea(cv2.convexHull(contour))
+    if (
+        hull < _MARKER_FILL * np.pi * radius**2
+        or area * CELL**2 < _MARKER_SOLIDITY * hull
+        or not _MARKER_ASPECT[0] <= w / h <= _MARKER_ASPECT[1]
     ):
         return "it is not round"
     # A fingertip is round too, but the finger goes on past the cell's border.

@@ -91,6 +91,7 @@ class CardManifest(FrozenModel):
 
 
 MANIFEST_ADAPTER: TypeAdapter[CardManifest] = TypeAdapter(CardManifest)
+_CARD_FILE = re.compile(r"^card-\d+\.json$")
 # A list holding only numbers: a row of the card, or a point.
 _NUMBER_LIST = re.compile(r"\[\s*([-+0-9.eE,\s]+?)\s*\]")
 
@@ -121,10 +122,13 @@ def load_manifests(folder: Path) -> tuple[CardManifest, ...]:
         raise DataFileError(f"{folder}: no such folder of printed cards")
     manifests = []
     for path in sorted(folder.glob(f"*{MANIFEST_SUFFIX}")):
-        raw = path.read_bytes()
-        if MANIFEST_FORMAT.encode() not in raw:
-            continue  # another JSON file sharing the folder
-        manifests.append(load_manifest(path))
+        try:
+            raw = path.read_bytes()
+        except OSError as exc:
+            raise DataFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
+        if MANIFEST_FORMAT.encode() in raw or _CARD_FILE.match(path.name):
+            manifests.append(load_manifest(path))
+        # Other JSON files (a seat map, say) may share the folder.
     if not manifests:
         raise DataFileError(
             f"{folder}: holds no card manifests; write them with "

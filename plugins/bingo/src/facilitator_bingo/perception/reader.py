@@ -14,6 +14,7 @@ from typing import Final
 import cv2
 import numpy as np
 
+from facilitator.errors import FacilitatorError
 from facilitator.models import OCCLUDED
 from facilitator.perception import CardReading, StateReading, check_frame
 from facilitator_bingo.perception import cells
@@ -54,7 +55,7 @@ class CardReader:
         check_frame(frame)
         for number in called:
             if not 1 <= number <= HIGHEST:
-                raise ValueError(f"called numbers run from 1 to {HIGHEST}, got {number}")
+                raise FacilitatorError(f"called numbers run from 1 to {HIGHEST}, got {number}")
         grey = cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
         readings = [
             self._read_card(frame, sighting, called)

@@ -16,7 +16,7 @@ import numpy as np
 from facilitator.perception import AssistanceRequest, RequestReading, check_frame
 from facilitator_bingo.perception.seats import SeatMap, order_like_room
 
-#: Triangles smaller than this many pixels of area are speckle.
+#: Triangles smaller than this many pixels of area (in a 640×480 frame) are speckle.
 MIN_AREA: Final = 30.0
 #: Share of the frame a triangle may cover at most (nearer than any seat is not a device).
 MAX_SHARE: Final = 0.02
@@ -51,7 +51,7 @@ def _angles(corners: np.ndarray) -> list[float]:
     return out
 
 
-def find_triangles(frame: np.ndarray) -> list[Triangle]:
+def find_triangles(frame: np.ndarray, *, min_area: float = MIN_AREA) -> list[Triangle]:
     """The reflective triangles in an IR frame (grey or BGR uint8), left to right."""
     grey = _grey(frame)
     # Reflectors shine near the top of the range whatever the exposure; nothing dimmer counts.
@@ -62,7 +62,7 @@ def find_triangles(frame: np.ndarray) -> list[Triangle]:
     found = []
     for contour in contours:
         area = cv2.contourArea(contour)
-        if not MIN_AREA <= area <= largest:
+        if not min_area <= area <= largest:
             continue
         corners = cv2.approxPolyDP(contour, 0.08 * cv2.arcLength(contour, True), True)
         if len(corners) != 3:
@@ -92,7 +92,8 @@ class TriangleDetector:
         sx = grey.shape[1] / self.seats.width
         sy = grey.shape[0] / self.seats.height
         requests: dict[int, AssistanceRequest] = {}
-        for triangle in find_triangles(grey):
+        # A frame smaller than the map's (a binned camera mode) shows everything smaller.
+        for triangle in find_triangles(grey, min_area=MIN_AREA * min(1.0, sx * sy)):
             seat = self.seats.seat_at(triangle.x / sx, triangle.y / sy)
             if seat is not None and seat not in requests:
                 requests[seat] = AssistanceRequest(

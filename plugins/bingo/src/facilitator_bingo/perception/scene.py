@@ -124,13 +124,13 @@ def clutter(rng: np.random.Generator, image: np.ndarray, keep_out: np.ndarray, c
             length = cell * rng.uniform(3, 7)
             end = (round(x + length * math.cos(angle)), round(y + length * math.sin(angle)))
             cv2.line(layer, (round(x), round(y)), end, 255, max(2, round(cell * 0.3)), cv2.LINE_AA)
-        if np.any((layer > 0) & (keep_out > 0)):
+        ys, xs = np.nonzero(layer)
+        if ys.size == 0 or np.any(keep_out[ys, xs]):
             continue
-        alpha = layer.astype(np.float32)[:, :, None] / 255
-        image *= 1 - alpha
-        image += alpha * colour
+        box = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
+        alpha = layer[box].astype(np.float32)[:, :, None] / 255
+        image[box] = image[box] * (1 - alpha) + alpha * colour
         if kind == "paper":  # lines of print on the paper
-            ys, xs = np.nonzero(layer)
             for row in range(int(rng.integers(2, 6))):
                 yline = ys.min() + (row + 1) * (ys.max() - ys.min()) / 7
                 cv2.line(
@@ -147,9 +147,11 @@ def lighting(
 ) -> None:
     """Uneven, tinted light: a gradient, a lamp's bright spot and perhaps a soft shadow."""
     height, width = image.shape[:2]
-    yy, xx = np.mgrid[0:height, 0:width].astype(np.float32)
-    xx /= width
-    yy /= height
+    # The light varies smoothly: work at a quarter of the size, then enlarge.
+    small = (max(2, width // 4), max(2, height // 4))
+    yy, xx = np.mgrid[0 : small[1], 0 : small[0]].astype(np.float32)
+    xx /= small[0]
+    yy /= small[1]
     gain = rng.uniform(0.75, 1.1) - 0.35 * strength * rng.random()
     slope = strength * rng.uniform(-0.45, 0.45, size=2)
     field = gain * (1 + slope[0] * (xx - 0.5) + slope[1] * (yy - 0.5))
@@ -158,17 +160,19 @@ def lighting(
         -((xx - spot_x) ** 2 + (yy - spot_y) ** 2) / (2 * spread**2)
     )
     if shadow:
-        mask = np.zeros((height, width), np.float32)
-        centre = (rng.uniform(0, width), rng.uniform(0, height))
+        mask = np.zeros(small[::-1], np.float32)
+        quarter = cell / 4
+        centre = (rng.uniform(0, small[0]), rng.uniform(0, small[1]))
         box = (
             centre,
-            (float(rng.uniform(3, 10) * cell), float(rng.uniform(1.5, 4) * cell)),
+            (float(rng.uniform(3, 10) * quarter), float(rng.uniform(1.5, 4) * quarter)),
             float(rng.uniform(0, 180)),
         )
         cv2.fillConvexPoly(mask, cv2.boxPoints(box).astype(np.int32), 1.0, cv2.LINE_AA)
-        mask = cv2.GaussianBlur(mask, (0, 0), max(1.0, cell * rng.uniform(0.6, 1.5)))
+        mask = cv2.GaussianBlur(mask, (0, 0), max(0.5, quarter * rng.uniform(0.6, 1.5)))
         field *= 1 - rng.uniform(0.15, 0.4) * mask
-    tint = 1 + strength * rng.uniform(-0.12, 0.12, size=3)
+    field = cv2.resize(field.astype(np.float32), (width, height), interpolation=cv2.INTER_LINEAR)
+    tint = (1 + strength * rng.uniform(-0.12, 0.12, size=3)).astype(np.float32)
     image *= field[:, :, None] * tint[None, None, :]
 
 
@@ -193,11 +197,12 @@ def lens_and_sensor(
         )
         kernel = cv2.warpAffine(kernel, rotation, (length, length))
         image = cv2.filter2D(image, -1, kernel / max(kernel.sum(), 1e-6))
-    # Shot noise grows with the signal, read noise does not.
-    shot = np.sqrt(np.clip(image, 0, None)) * rng.standard_normal(image.shape).astype(np.float32)
-    read = rng.standard_normal(image.shape).astype(np.float32)
-    image = image + noise * (0.25 * shot + read)
-    frame = np.clip(image, 0, 255).astype(np.uint8)
+    # Shot noise grows with the signal, read noise does not; both are Gaussian, so one draw
+    # with their combined spread serves.
+    image = image.astype(np.float32)
+    spread = cv2.sqrt(np.maximum(image, 0) * np.float32((0.25 * noise) ** 2) + np.float32(noise**2))
+    frame = image + rng.standard_normal(image.shape, dtype=np.float32) * spread
+    frame = np.clip(frame, 0, 255).astype(np.uint8)
     ok, encoded = cv2.imencode(".jpg", frame, [cv2.IMWRITE_JPEG_QUALITY, int(jpeg)])
     if not ok:  # pragma: no cover - OpenCV always encodes a valid uint8 image
         raise RuntimeError("JPEG encoding failed")
