@@ -31,12 +31,13 @@ from facilitator_bingo.simulator import BingoSimulator
 
 
 @pytest.fixture
-def bingo(monkeypatch: pytest.MonkeyPatch) -> Perception:
-    """The installed Bingo activity's perception hooks (wired in if the activity has none yet)."""
-    activity = default_host().activity("bingo")
-    if activity.perception() is None:
-        monkeypatch.setattr(type(activity), "perception", lambda self: BingoPerception())
-    return perception_of(activity)
+def bingo() -> Perception:
+    """The perception hooks of the Bingo activity installed through its entry point."""
+    return perception_of(default_host().activity("bingo"))
+
+
+def test_the_installed_bingo_activity_offers_its_perception(bingo: Perception) -> None:
+    assert isinstance(bingo, BingoPerception)
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, list[str], list[str]]:
