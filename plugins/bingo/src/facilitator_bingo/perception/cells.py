@@ -135,9 +135,11 @@ class GridTemplate:
         """``grey``: the drawn grid as float32 in [0, 1], VIEW × VIEW."""
         self.grey = grey
         self.paper = cv2.erode((grey > 0.75).astype(np.uint8), _K3) > 0
-        self.paper_core = cv2.erode(self.paper.astype(np.uint8), _K3, iterations=2) > 0
-        # Every third paper pixel is plenty to measure the paper's colour.
-        self.paper_sample = self.paper & (np.arange(grey.size).reshape(grey.shape) % 3 == 0)
+        # Every third paper pixel is plenty to measure the paper's colour and noise.
+        every_third = np.arange(grey.size).reshape(grey.shape) % 3 == 0
+        self.paper_sample = self.paper & every_third
+        core = cv2.erode(self.paper.astype(np.uint8), _K3, iterations=2) > 0
+        self.paper_core_sample = core & every_third
         smooth = cv2.GaussianBlur(grey, (0, 0), 0.7)
         self.gradient = _gradient(smooth)
         self.edges = self.gradient > 0.3 * float(self.gradient.max())
@@ -149,8 +151,8 @@ class GridTemplate:
 def _noise(view: np.ndarray, template: GridTemplate) -> float:
     """Sensor noise on the paper, as a share of the paper's brightness (robust estimate)."""
     grey = cv2.cvtColor(view, cv2.COLOR_BGR2GRAY).astype(np.float32)
-    fine = (grey - cv2.GaussianBlur(grey, (0, 0), 1.5))[template.paper_core]
-    level = float(np.median(grey[template.paper_core])) if fine.size else 1.0
+    fine = (grey - cv2.GaussianBlur(grey, (0, 0), 1.5))[template.paper_core_sample]
+    level = float(np.median(grey[template.paper_core_sample])) if fine.size else 1.0
     return 1.4826 * float(np.median(np.abs(fine))) / max(level, 1.0) if fine.size else 0.0
 
 
@@ -224,15 +226,18 @@ def read_grid(view: np.ndarray, template: GridTemplate) -> GridReading:
         row = int(np.floor((y + h / 2 - _OFFSET) / CELL))
         if not (0 <= row < SIZE and 0 <= column < SIZE):
             continue  # on the paper around the grid, where nothing is read
-        mask = np.zeros((VIEW, VIEW), np.uint8)
-        cv2.drawContours(mask, [contour], -1, 1, -1)
-        problem = _not_a_marker(contour, mask, area, (row, column), look)
+        window = _around_cell(row, column)
+        mask = np.zeros(
+            (window[0].stop - window[0].start, window[1].stop - window[1].start), np.uint8
+        )
+        cv2.drawContours(mask, [contour], -1, 1, -1, offset=(-window[1].start, -window[0].start))
+        problem = _not_a_marker(contour, mask, window, area, (row, column), look)
         if problem is not None:
             return GridReading(None, f"something covers cell ({row + 1}, {column + 1}): {problem}")
         if (row, column) in marked:
             return GridReading(None, f"cell ({row + 1}, {column + 1}) holds two blobs")
         marked.add((row, column))
-        under_markers |= mask
+        under_markers[window] |= mask
 
     return _check_print(view, template, under_markers, frozenset(marked))
 
@@ -277,10 +282,28 @@ def _hidden_line(relative: np.ndarray) -> str | None:
     return _SEGMENT_NAMES[int(np.argmax(hidden))] if hidden.any() else None
 
 
+def _around_cell(row: int, column: int) -> tuple[slice, slice]:
+    """The cell with half a cell around it: all a marker check needs to look at."""
+    pad = CELL // 2
+    y0, x0 = _OFFSET + row * CELL - pad, _OFFSET + column * CELL - pad
+    return (
+        slice(max(0, y0), min(VIEW, y0 + CELL + 2 * pad)),
+        slice(max(0, x0), min(VIEW, x0 + CELL + 2 * pad)),
+    )
+
+
 def _not_a_marker(
-    contour: np.ndarray, mask: np.ndarray, area: float, cell: tuple[int, int], look: _Look
+    contour: np.ndarray,
+    mask: np.ndarray,
+    window: tuple[slice, slice],
+    area: float,
+    cell: tuple[int, int],
+    look: _Look,
 ) -> str | None:
-    """Why a blob in ``cell`` is not a marker, or None if it is one."""
+    """Why a blob in ``cell`` is not a marker, or None if it is one.
+
+    ``mask`` is the blob within ``window`` (see :func:`_around_cell`) of the view.
+    """
     row, column = cell
     x, y, w, h = cv2.boundingRect(contour)
     left, top = (x - _OFFSET) / CELL - column, (y - _OFFSET) / CELL - row
@@ -302,23 +325,17 @@ def _not_a_marker(
         return "it is not round"
     # A fingertip is round too, but the finger goes on past the cell's border.
     around = cv2.dilate(mask, _SPILL_REACH).astype(bool)
-    rows, columns = _cell_slices(row, column)
-    around[rows, columns] = False
-    if np.count_nonzero(around & look.spill) > _SPILL * CELL**2:
+    y0, x0 = _OFFSET + row * CELL - window[0].start, _OFFSET + column * CELL - window[1].start
+    around[max(0, y0 - 1) : y0 + CELL + 2, max(0, x0 - 1) : x0 + CELL + 2] = False
+    if np.count_nonzero(around & look.spill[window]) > _SPILL * CELL**2:
         return "it goes on past the cell's border"
     inside = mask.astype(bool)
-    if float(np.median(look.saturation[inside])) < _MARKER_SATURATION:
+    if float(np.median(look.saturation[window][inside])) < _MARKER_SATURATION:
         return "it is not coloured like a marker"
-    tinted = inside & look.colourful  # the ink under a translucent marker has no hue
-    if not tinted.any() or np.mean(look.red_hue[tinted]) < 0.6:
+    tinted = inside & look.colourful[window]  # the ink under a translucent marker has no hue
+    if not tinted.any() or np.mean(look.red_hue[window][tinted]) < 0.6:
         return "it is not red"
     return None
-
-
-def _cell_slices(row: int, column: int) -> tuple[slice, slice]:
-    """The cell's own pixels in the straightened view, its border lines included."""
-    y0, x0 = _OFFSET + row * CELL, _OFFSET + column * CELL
-    return slice(y0 - 1, y0 + CELL + 2), slice(x0 - 1, x0 + CELL + 2)
 
 
 def _check_print(

@@ -22,6 +22,8 @@ import numpy as np
 
 from facilitator.models import OCCLUDED, FrozenModel
 from facilitator_bingo.perception import layout, scene
+from facilitator_bingo.perception.markers import draw_markers, unit_to_image
+from facilitator_bingo.perception.occluders import hand, put_down
 from facilitator_bingo.perception.render import card_size, render_card
 from facilitator_bingo.perception.scenarios import balanced_states, dress_cards
 from facilitator_bingo.rules import SIZE, Card, card_state, session_cards
@@ -35,14 +37,6 @@ UNREADABLE_KINDS: Final = ("hand", "object", "out_of_view", "tiny", "blurred")
 KINDS: Final = (*READABLE_KINDS, *UNREADABLE_KINDS, "several_covered")
 
 Reason = Literal["readable", "covered", "out_of_view", "too_small", "too_blurred"]
-
-MARKER_COLOURS: Final = (  # BGR: the reds, scarlets, crimsons and pinks of chips and daubers
-    (35, 35, 205), (40, 20, 225), (60, 25, 175), (40, 30, 140), (30, 80, 235), (100, 55, 225),
-    (130, 40, 200),
-)  # fmt: skip
-SKIN: Final = (
-    (180, 200, 235), (150, 180, 225), (120, 160, 210), (90, 130, 185), (60, 95, 150), (40, 65, 105),
-)  # fmt: skip
 
 # Label image values: cells 1–25 in row-major order, fiducials 26–29, the rest of the paper 30.
 _FIDUCIAL_LABEL: Final = SIZE * SIZE + 1
@@ -85,69 +79,11 @@ class _Placed:
     cell_pixels: float
 
 
-def _unit_to_image(resolution: int) -> np.ndarray:
-    """Affine map from card units to the pixels of a card drawn at ``resolution`` per cell."""
-    shift = -layout.ORIGIN * resolution
-    return np.array([[resolution, 0, shift], [0, resolution, shift], [0, 0, 1]], dtype=np.float64)
-
-
-def _draw_markers(
-    rng: np.random.Generator, image: np.ndarray, card: Card, marked: Sequence[int], resolution: int
-) -> None:
-    """Markers as a player puts them down: off-centre, of varied size and shade, not round."""
-    transform = _unit_to_image(resolution)
-    for number in marked:
-        row, column = card.position(number) or (0, 0)
-        radius = rng.uniform(0.27, 0.38)
-        angles = np.linspace(0, 2 * math.pi, 48, endpoint=False)
-        bulge = (rng.uniform(0, 0.07), rng.uniform(0, 0.04))
-        wobble = (
-            1
-            + bulge[0] * np.cos(2 * angles + rng.uniform(0, 6.3))
-            + bulge[1] * np.cos(3 * angles + rng.uniform(0, 6.3))
-            + rng.normal(0, 0.01, size=angles.size)
-        )
-        # Players put markers inside the cell: the widest point stays 0.08 cell from its edge.
-        reach = max(0.0, 0.42 - radius * (1 + bulge[0] + bulge[1] + 0.03))
-        offset = rng.uniform(-reach, reach, size=2)
-        offset *= min(1.0, reach / max(1e-9, float(np.hypot(*offset))))
-        centre = np.array([column + 0.5, row + 0.5]) + offset
-        outline = centre + radius * wobble[:, None] * np.column_stack(
-            [np.cos(angles), np.sin(angles)]
-        )
-        pts = (outline @ transform[:2, :2].T + transform[:2, 2]).round().astype(np.int32)
-        colour = np.clip(
-            np.array(MARKER_COLOURS[rng.integers(len(MARKER_COLOURS))]) + rng.normal(0, 10, 3),
-            0,
-            255,
-        )
-        x0, y0 = np.maximum(pts.min(axis=0) - 2, 0)
-        x1, y1 = np.minimum(pts.max(axis=0) + 3, image.shape[1::-1])
-        patch = image[y0:y1, x0:x1]
-        mask = np.zeros(patch.shape[:2], np.uint8)
-        cv2.fillPoly(mask, [pts - [x0, y0]], 255, cv2.LINE_AA)
-        alpha = mask.astype(np.float32)[:, :, None] / 255
-        region = patch.astype(np.float32)
-        if rng.random() < 0.35:  # a translucent dauber: the number shows through
-            density = rng.uniform(0.6, 0.85)
-            tinted = region * (colour / 255)
-            region = region * (1 - alpha * density) + tinted * alpha * density
-        else:  # an opaque chip, lit from one side
-            cx, cy = centre @ transform[:2, :2].T + transform[:2, 2] - [x0, y0]
-            yy, xx = np.mgrid[0 : patch.shape[0], 0 : patch.shape[1]].astype(np.float32)
-            light = rng.uniform(0, 2 * math.pi)
-            r_px = radius * resolution
-            shade = 1 + 0.12 * ((xx - cx) * math.cos(light) + (yy - cy) * math.sin(light)) / r_px
-            chip = np.clip(colour[None, None, :] * shade[:, :, None], 0, 255)
-            region = region * (1 - alpha) + chip * alpha
-        patch[:] = np.clip(region, 0, 255).astype(np.uint8)
-
-
 def _label_image(resolution: int) -> np.ndarray:
     """The card drawn as labels: which cell, fiducial or paper each pixel belongs to."""
     side = card_size(resolution)
     labels = np.full((side, side), _PAPER_LABEL, np.uint8)
-    transform = _unit_to_image(resolution)
+    transform = unit_to_image(resolution)
     for row in range(SIZE):
         for column in range(SIZE):
             x0, y0 = transform[:2, :2] @ [column, row] + transform[:2, 2]
@@ -190,7 +126,7 @@ def _grid_cell_pixels(homography: np.ndarray) -> float:
 
 def _warp_labels(homography: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     resolution = 8
-    to_frame = homography @ np.linalg.inv(_unit_to_image(resolution))
+    to_frame = homography @ np.linalg.inv(unit_to_image(resolution))
     return cv2.warpPerspective(_label_image(resolution), to_frame, size, flags=cv2.INTER_NEAREST)
 
 
@@ -261,78 +197,6 @@ def _place(
     return placed
 
 
-def _pixel(point: np.ndarray) -> tuple[int, int]:
-    x, y = np.asarray(point).round().astype(int)
-    return int(x), int(y)
-
-
-def _stroke(mask: np.ndarray, start: np.ndarray, end: np.ndarray, width: float) -> None:
-    """A thick line with round ends: a finger, a pen, an arm."""
-    cv2.line(mask, _pixel(start), _pixel(end), 255, max(2, round(width)), cv2.LINE_AA)
-
-
-def _hand(rng: np.random.Generator, size: tuple[int, int], tip: np.ndarray, cell: float):
-    """A hand reaching from outside towards ``tip``, in a sleeve: colour image and alpha."""
-    width, height = size
-    direction = rng.uniform(0, 2 * math.pi)
-    forward = np.array([math.cos(direction), math.sin(direction)])
-    across = np.array([-forward[1], forward[0]])
-    finger_length = cell * rng.uniform(1.6, 2.4)
-    finger_width = cell * rng.uniform(0.38, 0.52)
-    palm = tip - forward * (finger_length + cell * 0.9)
-    hand = np.zeros((height, width), np.uint8)
-    axes = (round(cell * rng.uniform(1.1, 1.4)), round(cell * rng.uniform(1.0, 1.25)))
-    cv2.ellipse(hand, _pixel(palm), axes, math.degrees(direction), 0, 360, 255, -1, cv2.LINE_AA)
-    spread = rng.uniform(0.9, 1.3) * finger_width
-    for finger in range(4):
-        lateral = (finger - 1.5) * spread
-        base = palm + forward * cell * 0.6 + across * lateral
-        reach = finger_length * (1 - 0.12 * abs(finger - 1.5))
-        _stroke(hand, base, base + forward * reach + across * lateral * 0.15, finger_width)
-    side = 1 if rng.random() < 0.5 else -1
-    thumb = palm + across * side * cell * 0.9
-    _stroke(hand, thumb, thumb + (forward * 0.8 + across * side * 0.7) * cell * 1.2, finger_width)
-    sleeve = np.zeros_like(hand)
-    _stroke(sleeve, palm - forward * cell, palm - forward * max(width, height), cell * 2.2)
-
-    yy, xx = np.mgrid[0:height, 0:width].astype(np.float32)
-    along = ((xx - tip[0]) * forward[0] + (yy - tip[1]) * forward[1]) / (4 * cell)
-    skin = np.array(SKIN[rng.integers(len(SKIN))], np.float32) + rng.normal(0, 6, 3)
-    colour = skin * np.clip(1 + 0.15 * along, 0.7, 1.2)[:, :, None]  # lit from the fingertips
-    colour[(sleeve > 0) & (hand == 0)] = rng.uniform(20, 230, size=3)
-    return colour.astype(np.float32), np.maximum(hand, sleeve).astype(np.float32) / 255
-
-
-def _object(rng: np.random.Generator, size: tuple[int, int], at: np.ndarray, cell: float):
-    """A cup, a pen, a phone or a napkin put down at ``at``: colour image and alpha."""
-    width, height = size
-    mask = np.zeros((height, width), np.uint8)
-    colour = np.empty((height, width, 3), np.float32)
-    kind = rng.choice(["cup", "pen", "phone", "napkin"])
-    paint = rng.uniform(20, 235, size=3)
-    centre = tuple(at.round().astype(int))
-    if kind == "cup":
-        radius = round(cell * rng.uniform(1.0, 1.8))
-        cv2.circle(mask, centre, radius, 255, -1, cv2.LINE_AA)
-    elif kind == "pen":
-        angle = rng.uniform(0, math.pi)
-        reach = cell * rng.uniform(2, 4) * np.array([math.cos(angle), math.sin(angle)])
-        ends = [tuple((at + s * reach).round().astype(int)) for s in (-1, 1)]
-        cv2.line(
-            mask, ends[0], ends[1], 255, max(2, round(cell * rng.uniform(0.3, 0.45))), cv2.LINE_AA
-        )
-    elif kind == "phone":
-        paint = rng.uniform(15, 60, size=3)
-        box = (tuple(at), (float(cell * 2.2), float(cell * 4.4)), float(rng.uniform(0, 180)))
-        cv2.fillConvexPoly(mask, cv2.boxPoints(box).astype(np.int32), 255, cv2.LINE_AA)
-    else:
-        paint = np.full(3, rng.uniform(215, 250))
-        points = at + cell * rng.uniform(-2.2, 2.2, size=(6, 2))
-        cv2.fillConvexPoly(mask, cv2.convexHull(points.astype(np.int32)), 255, cv2.LINE_AA)
-    colour[:] = paint
-    return colour, mask.astype(np.float32) / 255
-
-
 def _composite(image: np.ndarray, colour: np.ndarray, alpha: np.ndarray) -> None:
     image *= 1 - alpha[:, :, None]
     image += colour * alpha[:, :, None]
@@ -367,7 +231,7 @@ def _occluder(
         else:
             point = rng.uniform(0.3, 4.7, size=2)
         at = scene.project(target.homography, point[None, :])[0]
-        colour, alpha = (_hand if kind in ("hand", "hand_beside") else _object)(rng, size, at, cell)
+        colour, alpha = (hand if kind in ("hand", "hand_beside") else put_down)(rng, size, at, cell)
         grown = cv2.dilate((alpha > 0.02).astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
         share = _coverage(labels, alpha > 0.5)
         touched = _coverage(labels, grown)
@@ -420,8 +284,8 @@ def make_photo(
         drawn = render_card(item.card, slot=item.slot, seed=0, cell_pixels=resolution)
         paper = np.array([rng.uniform(225, 250), rng.uniform(235, 252), rng.uniform(240, 255)])
         drawn = (drawn.astype(np.float32) * paper / 255).astype(np.uint8)
-        _draw_markers(rng, drawn, item.card, item.marked, resolution)
-        to_frame = item.homography @ np.linalg.inv(_unit_to_image(resolution))
+        draw_markers(rng, drawn, item.card, item.marked, resolution)
+        to_frame = item.homography @ np.linalg.inv(unit_to_image(resolution))
         warped = cv2.warpPerspective(drawn, to_frame, size, flags=cv2.INTER_LINEAR).astype(
             np.float32
         )
