@@ -159,8 +159,10 @@ def test_guided_teaching_proposes_and_enter_accepts(tmp_path):
             assert counts["accepted"] == played.accepted
             assert counts["corrected"] == played.corrections
             subtitle = screen.query_one("#palette-box").border_subtitle
-            assert f"{played.commands} inputs" in subtitle
-            assert f"{played.corrections} corrections" in subtitle
+            assert subtitle == (
+                f"{played.commands} inputs · {played.accepted} accepted · "
+                f"{played.corrections} correction{'' if played.corrections == 1 else 's'}"
+            )
 
     run(scenario())
 

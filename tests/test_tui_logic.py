@@ -233,7 +233,7 @@ def test_guidance_counts_accepted_proposals_and_corrections(folder, bingo):
     guidance.record(wrong, proposal)
     guidance.record(right, None)
     assert guidance.counts == {"accepted": 1, "corrected": 1, "unguided": 1}
-    assert guidance.summary() == "3 inputs · 1 accepted · 1 corrections"
+    assert guidance.summary() == "3 inputs · 1 accepted · 1 correction"
     guidance.undo()
     assert guidance.inputs == 2
     assert Guidance(enabled=False, policy=guidance.policy).propose(demo.observation) is None

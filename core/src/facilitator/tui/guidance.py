@@ -71,7 +71,13 @@ class Guidance:
     def summary(self) -> str:
         """One short line: inputs, accepted proposals, corrections."""
         c = self.counts
-        return f"{self.inputs} inputs · {c['accepted']} accepted · {c['corrected']} corrections"
+        inputs, corrections = plural(self.inputs, "input"), plural(c["corrected"], "correction")
+        return f"{inputs} · {c['accepted']} accepted · {corrections}"
+
+
+def plural(count: int, word: str) -> str:
+    """``3 inputs``, ``1 input``."""
+    return f"{count} {word}{'' if count == 1 else 's'}"
 
 
 def learn_policy(activity: Activity, trajectories: Sequence[Trajectory]) -> "Policy | None":

@@ -12,20 +12,32 @@ from textual.widgets import Static
 from facilitator.models import Observation, UserObservation
 
 
-class ConfirmDialog(ModalScreen[bool]):
-    """A question answered with y (yes) or n (no); Escape means no."""
+class ConfirmDialog(ModalScreen[bool | None]):
+    """A question answered with y (yes) or n (no); Escape means no.
+
+    With ``speak``, Space closes it with None: the answer is to be spoken instead.
+    """
 
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("y", "answer(True)", "Yes"),
         Binding("n", "answer(False)", "No"),
         Binding("escape", "answer(False)", "No", show=False),
+        Binding("space", "speak", "Say yes or no", show=False),
     ]
 
-    def __init__(self, title: str, question: str | Content, detail: str | Content = "") -> None:
+    def __init__(
+        self,
+        title: str,
+        question: str | Content,
+        detail: str | Content = "",
+        *,
+        speak: bool = False,
+    ) -> None:
         super().__init__(classes="dialog")
         self.title_text = title
         self.question = question
         self.detail = detail
+        self.speak = speak
 
     def compose(self) -> ComposeResult:
         with Vertical(id="box") as box:
@@ -41,6 +53,11 @@ class ConfirmDialog(ModalScreen[bool]):
     def action_answer(self, answer: bool) -> None:
         """Close the dialog with ``answer``."""
         self.dismiss(answer)
+
+    def action_speak(self) -> None:
+        """Close the dialog to hear the answer spoken (when the question allows it)."""
+        if self.speak:
+            self.dismiss(None)
 
 
 def suggested_target(observation: Observation) -> UserObservation:

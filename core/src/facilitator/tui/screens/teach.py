@@ -14,6 +14,7 @@ from textual.widgets import ContentSwitcher, DataTable, Footer, Header, Static
 from facilitator.errors import FacilitatorError
 from facilitator.tui.coverage import coverage
 from facilitator.tui.datafolder import Recording
+from facilitator.tui.guidance import plural
 from facilitator.tui.session import ActivitySession
 from facilitator.tui.widgets.tally import TallyTable, behavior_label, short, themed
 
@@ -158,7 +159,7 @@ class TeachScreen(Screen[None]):
         for line in coverage(self.session.activity, self._chosen()):
             covered = "yes" if line.steps else "not yet"
             style = "" if line.steps else "bold $text-warning"
-            expected = behavior_label(self, titles, line.expected) if line.expected else ""
+            expected = behavior_label(self, titles, line.expected, 64) if line.expected else ""
             cells = (
                 covered,
                 str(line.steps),
@@ -199,8 +200,8 @@ class TeachScreen(Screen[None]):
         self._show_rules()
         self.action_view("rules")
         self._status(
-            f"Learned {len(policy.rules())} rules from {count} demonstrations, saved "
-            f"to {path.name}. e evaluates it"
+            f"Learned {plural(len(policy.rules()), 'rule')} from "
+            f"{plural(count, 'demonstration')}, saved to {path.name}. e evaluates it"
         )
 
     def _show_rules(self) -> None:

@@ -7,7 +7,7 @@ from textual.widget import Widget
 from textual.widgets import DataTable
 
 from facilitator.interaction import TableLine
-from facilitator.models import OCCLUDED, Repertoire
+from facilitator.models import Repertoire
 
 # Success and instances first, so that a narrow terminal still shows them without scrolling.
 COLUMNS = ("Success", "N", "Activity state", "Request", "User state", "Expected", "Executed")
@@ -28,12 +28,12 @@ def themed(widget: Widget, text: str, style: str = "") -> Text:
     return Text(text, style=" ".join(p for p in parts if p))
 
 
-def behavior_label(widget: Widget, titles: dict[str, str], behavior: str) -> str:
+def behavior_label(widget: Widget, titles: dict[str, str], behavior: str, limit: int = 36) -> str:
     """``behavior``'s title on a wide terminal, its name in words on a narrow one."""
     if not behavior:
         return "—"
     if widget.app.size.width >= WIDE:
-        return short(titles.get(behavior, behavior), 36)
+        return short(titles.get(behavior, behavior), limit)
     return behavior.replace("_", " ")
 
 
@@ -60,6 +60,11 @@ class TallyTable(DataTable):
     def show(self, lines: Sequence[TableLine], highlight_misses: bool = True) -> None:
         """Replace the rows with ``lines``."""
         self.clear()
+        # The compact table names a user state only where a stage has several of them.
+        states: dict[tuple[str, str], set[str]] = {}
+        for line in lines:
+            key = (line.activity_state, line.assistance_request)
+            states.setdefault(key, set()).add(line.user_activity_state)
         for line in lines:
             rate = f"{line.success_rate:.0%}" if line.instances else "—"
             style = ""
@@ -68,7 +73,7 @@ class TallyTable(DataTable):
             user_state = line.user_activity_state.replace("_", " ")
             if self.compact:
                 situation = f"{line.activity_state} {line.assistance_request}"
-                if line.user_activity_state != OCCLUDED:
+                if len(states[(line.activity_state, line.assistance_request)]) > 1:
                     situation += f" {user_state}"
                 cells = (rate, str(line.instances), situation, self.title(line.expected_behavior))
             else:
