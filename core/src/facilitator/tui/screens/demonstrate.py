@@ -24,6 +24,7 @@ from facilitator.tui.commands import completions, parse
 from facilitator.tui.demonstration import LogEntry
 from facilitator.tui.guidance import learn_policy
 from facilitator.tui.screens.dialogs import ConfirmDialog, suggested_target
+from facilitator.tui.screens.voicing import VoiceCommands
 from facilitator.tui.session import ActivitySession
 from facilitator.tui.widgets.palette import BehaviorPalette
 from facilitator.tui.widgets.panel import panel_for
@@ -40,7 +41,7 @@ def describe(command: Command, session: ActivitySession) -> str:
     return f"{title} → {name}"
 
 
-class DemonstrateScreen(Screen[None]):
+class DemonstrateScreen(VoiceCommands, Screen[None]):
     """Demonstrate a game: the room, the activity's panel, the palette, the log of steps."""
 
     # No widget takes the keys: they go to the screen, where each behavior has its own.
@@ -68,7 +69,6 @@ class DemonstrateScreen(Screen[None]):
         self._offers: bool | None = None
         #: A behavior aimed at a player, waiting for the player's number.
         self.pending: str | None = None
-        self.flow = None  # the speech confirmation flow, made on first use
 
     # --- layout -----------------------------------------------------------------------------
 
@@ -232,79 +232,6 @@ class DemonstrateScreen(Screen[None]):
         else:
             self.give(command)
 
-    # --- voice ------------------------------------------------------------------------------
-
-    def action_listen(self) -> None:
-        """Listen for one spoken command (in a worker); a command is then confirmed y/n."""
-        voice = getattr(self.app, "voice", None)
-        if voice is None:
-            self.say("Voice is not available here; use the keys or type with /", error=True)
-            return
-        indicator = self.query_one("#voice", Static)
-        indicator.update(Content.styled(" ● listening… ", "bold reverse $text-error"))
-        indicator.add_class("-listening")
-        self._listen(voice, self.demo.observation.users)
-
-    @work(thread=True, exclusive=True, group="voice")
-    def _listen(self, voice, users) -> None:
-        # Decoding holds the interpreter for long stretches; here it never blocks the screen.
-        try:
-            result = voice.listen(self.session.repertoire, users)
-        except FacilitatorError as exc:
-            self.app.call_from_thread(self._heard_error, str(exc))
-            return
-        self.app.call_from_thread(self._heard, result)
-
-    def _heard_error(self, message: str) -> None:
-        self.query_one("#voice", Static).remove_class("-listening")
-        self.say(message, error=True)
-
-    def _heard(self, result) -> None:
-        self.query_one("#voice", Static).remove_class("-listening")
-        self.voice_flow_event(self._flow().hear(result))
-
-    def _flow(self):
-        """The propose → yes/no flow of the speech recognizer, for this game's players."""
-        if self.flow is None:
-            from facilitator.speech.confirm import ConfirmationFlow
-            from facilitator.speech.grammar import CommandGrammar, players_of
-
-            players = players_of(self.demo.observation.users)
-            self.flow = ConfirmationFlow(CommandGrammar(self.session.repertoire, players))
-        return self.flow
-
-    def voice_flow_event(self, event) -> None:
-        """Act on what the confirmation flow says: ask, send, drop, or pass on a control word."""
-        if event.kind == "proposed":
-            question = Content.assemble(
-                "Heard ",
-                (f"“{event.heard}”", "italic"),
-                "\n→ ",
-                (describe(event.command, self.session), "bold"),
-            )
-            self.app.push_screen(
-                ConfirmDialog(
-                    "Voice command",
-                    question,
-                    f"confidence {event.confidence:.0%} · send it? (Space: answer by voice)",
-                    speak=True,
-                ),
-                self._confirmed,
-            )
-        elif event.kind == "accepted":
-            self.give(event.command)
-        elif event.kind == "control":
-            actions = {"undo": self.action_undo, "new_game": self.action_new_game}
-            actions.get(event.control, lambda: self.say(event.prompt))()
-        else:  # dropped, not understood, nothing waiting
-            self.say(event.prompt, error=event.kind != "dropped")
-
-    def _confirmed(self, answer: bool | None) -> None:
-        if answer is None:  # staff chose to say yes or no
-            self.action_listen()
-        else:
-            self.voice_flow_event(self._flow().answer(answer))
-
     # --- guided teaching --------------------------------------------------------------------
 
     def _relearn(self) -> None:
@@ -372,6 +299,10 @@ class DemonstrateScreen(Screen[None]):
         self.app.new_game()  # type: ignore[attr-defined]
 
     # --- drawing ----------------------------------------------------------------------------
+
+    def describe_command(self, command: Command) -> str:
+        """``command`` in words, with the player's name."""
+        return describe(command, self.session)
 
     def say(self, message: str, error: bool = False) -> None:
         """Show a one-line message in the status bar until the next step."""

@@ -1,0 +1,94 @@
+"""Voice commands on the Demonstrate screen: listen in a worker, confirm with yes or no.
+
+As in the paper, a recognized command is shown for staff to confirm before it is sent; the
+speech package's :class:`~facilitator.speech.confirm.ConfirmationFlow` decides what each
+utterance or answer does, and this mixin acts on its events.
+"""
+
+from textual import work
+from textual.content import Content
+from textual.widgets import Static
+
+from facilitator.errors import FacilitatorError
+from facilitator.tui.screens.dialogs import ConfirmDialog
+
+
+class VoiceCommands:
+    """Mixin for the Demonstrate screen: Space listens, the flow's events become actions.
+
+    The screen supplies ``session``, ``demo``, ``say``, ``give``, ``describe_command``,
+    ``action_undo`` and ``action_new_game``.
+    """
+
+    flow = None  # the speech confirmation flow, made on first use
+
+    def action_listen(self) -> None:
+        """Listen for one spoken command (in a worker); a command is then confirmed y/n."""
+        voice = getattr(self.app, "voice", None)
+        if voice is None:
+            self.say("Voice is not available here; use the keys or type with /", error=True)
+            return
+        indicator = self.query_one("#voice", Static)
+        indicator.update(Content.styled(" ● listening… ", "bold reverse $text-error"))
+        indicator.add_class("-listening")
+        self._listen(voice, self.demo.observation.users)
+
+    @work(thread=True, exclusive=True, group="voice")
+    def _listen(self, voice, users) -> None:
+        # Decoding holds the interpreter for long stretches; here it never blocks the screen.
+        try:
+            result = voice.listen(self.session.repertoire, users)
+        except FacilitatorError as exc:
+            self.app.call_from_thread(self._heard_error, str(exc))
+            return
+        self.app.call_from_thread(self._heard, result)
+
+    def _heard_error(self, message: str) -> None:
+        self.query_one("#voice", Static).remove_class("-listening")
+        self.say(message, error=True)
+
+    def _heard(self, result) -> None:
+        self.query_one("#voice", Static).remove_class("-listening")
+        self.voice_flow_event(self._flow().hear(result))
+
+    def _flow(self):
+        """The propose → yes/no flow of the speech recognizer, for this game's players."""
+        if self.flow is None:
+            from facilitator.speech.confirm import ConfirmationFlow
+            from facilitator.speech.grammar import CommandGrammar, players_of
+
+            players = players_of(self.demo.observation.users)
+            self.flow = ConfirmationFlow(CommandGrammar(self.session.repertoire, players))
+        return self.flow
+
+    def voice_flow_event(self, event) -> None:
+        """Act on what the confirmation flow says: ask, send, drop, or pass on a control word."""
+        if event.kind == "proposed":
+            question = Content.assemble(
+                "Heard ",
+                (f"“{event.heard}”", "italic"),
+                "\n→ ",
+                (self.describe_command(event.command), "bold"),
+            )
+            self.app.push_screen(
+                ConfirmDialog(
+                    "Voice command",
+                    question,
+                    f"confidence {event.confidence:.0%} · send it? (Space: answer by voice)",
+                    speak=True,
+                ),
+                self._confirmed,
+            )
+        elif event.kind == "accepted":
+            self.give(event.command)
+        elif event.kind == "control":
+            actions = {"undo": self.action_undo, "new_game": self.action_new_game}
+            actions.get(event.control, lambda: self.say(event.prompt))()
+        else:  # dropped, not understood, nothing waiting
+            self.say(event.prompt, error=event.kind != "dropped")
+
+    def _confirmed(self, answer: bool | None) -> None:
+        if answer is None:  # staff chose to say yes or no
+            self.action_listen()
+        else:
+            self.voice_flow_event(self._flow().answer(answer))
