@@ -125,6 +125,7 @@ def test_perceive_ir_names_the_seats_asking_for_help(
         (["perceive", "bingo", "{photo}", "--cards", "{nowhere}"], "no such folder"),
         (["perceive", "bingo", "{photo}", "--seats", "{photo}"], "--seats and --players go"),
         (["perceive", "bingo", "--ir", "{photo}", "--seats", "{text}"], "not an image"),
+        (["perceive", "bingo", "--ir", "{photo}", "--called", "5"], "leave them out with --ir"),
         (["perceive", "chess", "{photo}"], "unknown activity 'chess'"),
         (["cards", "bingo", "--players", "0", "-o", "{nowhere}"], "--players must be at least 1"),
     ],

@@ -63,6 +63,10 @@ def run(args: argparse.Namespace) -> int:
     hooks = perception_of(activity(args.activity))
     called = _numbers(args.called)
     if args.ir:
+        if called or args.cards is not None:
+            raise FacilitatorError(
+                "--called and --cards read camera frames; leave them out with --ir"
+            )
         detector = hooks.request_detector(seats=args.seats, players=args.players)
     else:
         if args.seats is not None or args.players is not None:

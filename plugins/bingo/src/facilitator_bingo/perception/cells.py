@@ -35,6 +35,8 @@ _OFFSET: Final = round(MARGIN * CELL)
 _PAPER_DARKER: Final = 0.72  # a paper pixel this much darker than the paper around it differs
 _SATURATED: Final = 0.22  # a pixel this colourful differs from the paper
 _LIT: Final = 0.3  # darker pixels' colour is noise
+_INK_TINT: Final = 0.4  # ... except print this red, under a translucent marker
+_INK_LIT: Final = 0.12
 _MARKER_SATURATION: Final = 0.25
 _MARKER_AREA: Final = (0.12, 0.8)  # share of a cell
 _MARKER_FILL: Final = 0.6  # share of the smallest circle around the blob its outline fills
@@ -43,6 +45,8 @@ _MARKER_ASPECT: Final = (0.6, 1.6)
 _MARKER_SLACK: Final = 0.1  # how far (in cells) a marker's box may reach past its cell
 _LINE_FADED: Final = 0.4  # a line pixel keeping less of the card's typical line darkness is hidden
 _LINE_HIDDEN: Final = 0.25  # share of a line segment that may be hidden
+_LINE_FADED_SMALL: Final = 0.25  # the same, for cards whose cells are under _SMALL_CELL pixels
+_SMALL_CELL: Final = 24.0
 _MIN_BLOB: Final = 0.08  # smaller blobs (in cells²) are noise
 _SPILL: Final = 0.03  # out-of-place pixels (in cells²) just past a marker's cell: no marker
 _MISSING_EDGES: Final = 0.1  # share of a cell's printed edges that may be missing
@@ -135,6 +139,7 @@ class GridTemplate:
         """``grey``: the drawn grid as float32 in [0, 1], VIEW × VIEW."""
         self.grey = grey
         self.paper = cv2.erode((grey > 0.75).astype(np.uint8), _K3) > 0
+        self.ink = grey < 0.5
         # Every third paper pixel is plenty to measure the paper's colour and noise.
         every_third = np.arange(grey.size).reshape(grey.shape) % 3 == 0
         self.paper_sample = self.paper & every_third
@@ -192,20 +197,29 @@ def _look(view: np.ndarray, template: GridTemplate) -> _Look:
     relative = luminance / np.maximum(_local_white(luminance), 0.02)
     # Dark pixels (ink, shadow) have no reliable colour: only lit ones count as colourful.
     colourful = (saturation > _SATURATED) & (top > _LIT)
-    differs = colourful | (template.paper & (relative < _PAPER_DARKER))
     scaled = np.clip(balanced * 255, 0, 255).astype(np.uint8)
     hue = cv2.cvtColor(scaled, cv2.COLOR_BGR2HSV)[..., 0]
     red_hue = (hue <= 22) | (hue >= 150)
+    # Print under a translucent marker is dark but tinted: where the template has ink, a
+    # strongly red tint counts too, so a small marker on a number is seen whole.
+    tinted_ink = template.ink & red_hue & (saturation > _INK_TINT) & (top > _INK_LIT)
+    differs = colourful | tinted_ink | (template.paper & (relative < _PAPER_DARKER))
     reddish = colourful & (saturation > _MARKER_SATURATION) & red_hue
     # The blue header is colourful by design: there only something reddish is out of place.
     spill = np.where(template.header, reddish, differs)
     return _Look(saturation, colourful, red_hue, reddish, relative, differs, spill)
 
 
-def read_grid(view: np.ndarray, template: GridTemplate) -> GridReading:
-    """Which cells of the straightened ``view`` carry a marker, or why that cannot be told."""
+def read_grid(view: np.ndarray, template: GridTemplate, cell_pixels: float = CELL) -> GridReading:
+    """Which cells of the straightened ``view`` carry a marker, or why that cannot be told.
+
+    ``cell_pixels`` is the cells' size in the camera's frame: on a small card the printed
+    lines, barely a pixel wide, fade with where they fall on the sensor's pixels, so a line
+    must fade further before it counts as hidden.
+    """
     look = _look(view, template)
-    hidden = _hidden_line(look.relative)
+    faded = _LINE_FADED if cell_pixels >= _SMALL_CELL else _LINE_FADED_SMALL
+    hidden = _hidden_line(look.relative, faded)
     if hidden is not None:
         return GridReading(None, f"something lies across {hidden}")
 
@@ -245,13 +259,13 @@ def read_grid(view: np.ndarray, template: GridTemplate) -> GridReading:
 def _segments() -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
     """Every printed line segment one cell long: names, and pixel rows and columns.
 
-    The arrays are (segment, pixel along, 3 across): the ends, where lines cross, are left
-    out, and each pixel comes with its neighbours across the line, so a line one pixel off
-    where the fiducials put it is still found.
+    The arrays are (segment, pixel along, 5 across): the ends, where lines cross, are left
+    out, and each pixel comes with two neighbours on each side across the line, so a line up
+    to two pixels off where the fiducials put it is still found.
     """
     names, rows, cols = [], [], []
     along = np.arange(round(0.15 * CELL), round(0.85 * CELL))[:, None]
-    across = np.array([-1, 0, 1])[None, :]
+    across = np.array([-2, -1, 0, 1, 2])[None, :]
     for line in range(SIZE + 1):
         at = _OFFSET + line * CELL + across + 0 * along
         for cell in range(SIZE):
@@ -268,7 +282,7 @@ def _segments() -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
 _SEGMENT_NAMES, _SEGMENT_ROWS, _SEGMENT_COLS = _segments()
 
 
-def _hidden_line(relative: np.ndarray) -> str | None:
+def _hidden_line(relative: np.ndarray, faded: float) -> str | None:
     """The first printed line segment that something covers, or None if all show.
 
     Markers lie inside their cells, so a line hidden along part of its length means something
@@ -276,9 +290,9 @@ def _hidden_line(relative: np.ndarray) -> str | None:
     yardstick, so blur, which fades every line alike, does not count as hiding them.
     """
     band = relative[_SEGMENT_ROWS, _SEGMENT_COLS]
-    darkness = 1 - np.minimum(np.minimum(band[..., 0], band[..., 1]), band[..., 2])
+    darkness = 1 - band.min(axis=2)
     typical = float(np.median(darkness))
-    hidden = np.mean(darkness < _LINE_FADED * typical, axis=1) > _LINE_HIDDEN
+    hidden = np.mean(darkness < faded * typical, axis=1) > _LINE_HIDDEN
     return _SEGMENT_NAMES[int(np.argmax(hidden))] if hidden.any() else None
 
 

@@ -83,7 +83,7 @@ class CardReader:
                 f"it is too small ({size:.0f} pixels a cell, {MIN_CELL_PIXELS:.0f} needed)"
             )
         view = cells.straighten(frame, sighting.homography)
-        grid = cells.read_grid(view, self.session.template(sighting.slot))
+        grid = cells.read_grid(view, self.session.template(sighting.slot), size)
         if grid.marked is None:
             return occluded(grid.problem or "its grid cannot be read")
         marked = tuple(sorted(card.rows[row][column] for row, column in grid.marked))
