@@ -173,5 +173,5 @@ def test_a_policy_from_a_newer_facilitator_asks_for_an_upgrade(bingo, games, tmp
     raw = json.loads(path.read_text())
     raw["version"] = 9
     path.write_text(json.dumps(raw))
-    with pytest.raises(DataFileError, match="newer facilitator.*upgrade"):
+    with pytest.raises(DataFileError, match=r"newer facilitator.*upgrade"):
         Policy.load(path, bingo)
