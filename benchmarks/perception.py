@@ -63,11 +63,13 @@ def bench_cards(count: int, seed: int) -> bool:
     by_kind: dict[str, Counter[str]] = defaultdict(Counter)
     by_state: dict[str, Counter[str]] = defaultdict(Counter)
     reasons: Counter[str] = Counter()
+    kind_ms: dict[str, list[float]] = defaultdict(list)
     for photo in photos:
         start_cpu, start_wall = time.thread_time(), time.perf_counter()
         reading = reader.read(photo.image, called=photo.called)
         cpu.append(time.thread_time() - start_cpu)
         wall.append(time.perf_counter() - start_wall)
+        kind_ms[photo.kind].append(1000 * cpu[-1])
         seen = {card.card_id: card for card in reading.cards}
         truths = {t.card_id for t in photo.cards}
         tally["ghost cards"] += len(set(seen) - truths)
@@ -124,10 +126,14 @@ def bench_cards(count: int, seed: int) -> bool:
     print("| --- | --- |")
     for state in CARD_STATES:
         print(f"| {state} | {percent(by_state[state]['right'], by_state[state]['cards'])} |")
-    print("\n| photo kind | cards right (state, or occluded when unreadable) |")
-    print("| --- | --- |")
+    print(
+        "\n| photo kind | cards right (state, or occluded if unreadable) | ms, CPU, median / max |"
+    )
+    print("| --- | --- | --- |")
     for kind in KINDS:
-        print(f"| {kind} | {percent(by_kind[kind]['right'], by_kind[kind]['cards'])} |")
+        ms = kind_ms[kind]
+        right = percent(by_kind[kind]["right"], by_kind[kind]["cards"])
+        print(f"| {kind} | {right} | {statistics.median(ms):.1f} / {max(ms):.1f} |")
     if reasons:
         print("\nwhy readable cards were reported occluded:")
         for reason, n in reasons.most_common():

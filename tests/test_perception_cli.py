@@ -122,6 +122,8 @@ def test_perceive_ir_names_the_seats_asking_for_help(
         (["perceive", "bingo", "{text}"], "notes.png: not an image OpenCV can read"),
         (["perceive", "bingo", "{photo}", "--called", "5,x"], "--called: 'x' is not a whole"),
         (["perceive", "bingo", "{photo}", "--called", "80"], "from 1 to 75, got 80"),
+        (["perceive", "bingo", "{photo}", "--seed", "-3"], "--seed must be 0 or more, got -3"),
+        (["cards", "bingo", "--seed", "-1", "-o", "{nowhere}"], "--seed must be 0 or more"),
         (["perceive", "bingo", "{photo}", "--cards", "{nowhere}"], "no such folder"),
         (["perceive", "bingo", "{photo}", "--seats", "{photo}"], "--seats and --players go"),
         (["perceive", "bingo", "--ir", "{photo}", "--seats", "{text}"], "not an image"),

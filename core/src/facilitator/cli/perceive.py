@@ -78,10 +78,7 @@ def run(args: argparse.Namespace) -> int:
             reading = detector.detect(frame)
             line = {"image": str(path), **reading.model_dump(mode="json")}
         else:
-            try:
-                reading = reader.read(frame, called=called)
-            except ValueError as exc:
-                raise FacilitatorError(f"--called: {exc}") from None
+            reading = reader.read(frame, called=called)
             line = {"image": str(path), **reading.model_dump(mode="json")}
         print(json.dumps(line), flush=True)
     return 0

@@ -3,8 +3,11 @@
 The card's grid is first warped to a square view at :data:`CELL` pixels per cell and compared
 with the card's own drawing at that size (its template). Then:
 
-- **markers** are blobs that differ from the paper — coloured, or darker than the paper around
-  them — and are round, red to pink, of a marker's size, and inside one cell;
+- **printed lines** must show along their length: markers lie inside their cells, so a line
+  that fades means something lies across the card;
+- **markers** are blobs that differ from the paper — colourful, darker than the paper around
+  them, or print tinted red — and are round, red to pink, of a marker's size, inside one cell,
+  and do not go on past its border (a fingertip does: its finger follows);
 - **anything else** that differs from the paper in the grid (a finger, a pen, a cup, a sleeve)
   makes the card unreadable;
 - **missing print**: where the template has the edges of printed digits and lines, the view
@@ -13,7 +16,8 @@ with the card's own drawing at that size (its template). Then:
   is unreadable.
 
 Light is evened out first: the paper's colour (white balance) from the template's paper
-pixels, and its brightness cell by cell (a lamp's spot, a shadow) from a coarse maximum filter.
+pixels, and its brightness around each pixel (a lamp's spot, a shadow) from a coarse maximum
+filter; a dim, noisy view is smoothed more.
 """
 
 from dataclasses import dataclass

@@ -32,6 +32,11 @@ _CARD_ID = re.compile(r"^card-(\d+)$")
 _IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
 
 
+def _check_seed(seed: int) -> None:
+    if seed < 0:
+        raise FacilitatorError(f"--seed must be 0 or more, got {seed}")
+
+
 def card_slot(card_id: str) -> int | None:
     """The session slot of a card id: ``card-3`` → 2; None for anything else."""
     match = _CARD_ID.match(card_id)
@@ -49,6 +54,7 @@ class BingoPerception(Perception):
         from facilitator_bingo.perception.pdf import pages_pdf
         from facilitator_bingo.perception.render import DPI, card_manifest, render_card
 
+        _check_seed(seed)
         if not 1 <= players <= layout.MAX_CARDS:
             raise FacilitatorError(
                 f"--players must be between 1 and {layout.MAX_CARDS} (the cards' fiducials "
@@ -84,6 +90,7 @@ class BingoPerception(Perception):
         from facilitator_bingo.perception.reader import CardReader
         from facilitator_bingo.perception.session import CardSession
 
+        _check_seed(seed)
         session = CardSession.from_folder(materials) if materials else CardSession(seed)
         return CardReader(session)
 
