@@ -1,6 +1,115 @@
-"""Voice input for the teaching app (pending the speech recognizer)."""
+"""Voice input for the teaching app: one spoken command per press of Space.
+
+:class:`VoiceInput` hears one utterance at a time with the speech package's recognizer (a
+PocketSphinx grammar built from the activity's phrases and the session's player names), from
+the microphone, found by the endpointer so staff just speak, or from WAV recordings given with
+``--wav`` (one per press). It blocks while it listens: the Demonstrate screen calls it from a
+worker thread. Without a microphone, PortAudio or pocketsphinx it raises one clear
+:class:`~facilitator.errors.FacilitatorError`, and the keys keep working.
+"""
+
+import threading
+import time
+from collections import deque
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from facilitator.errors import FacilitatorError
+from facilitator.models import Repertoire, UserObservation
+
+if TYPE_CHECKING:  # the speech package loads pocketsphinx; it is imported on first use
+    from facilitator.speech.recognizer import CommandRecognizer
+    from facilitator.speech.results import SpeechResult
+
+#: How long the microphone waits for speech before giving up.
+SILENCE_S = 10.0
 
 
-def voice_input(wavs=None):
-    """None until the recognizer is wired in."""
-    return None
+class VoiceInput:
+    """Hears one command at a time, from the microphone or from ``wavs`` in turn."""
+
+    def __init__(self, wavs: Sequence[Path] | None = None, *, device: int | str | None = None):
+        self.wavs = deque(Path(w) for w in wavs or ())
+        self.from_files = bool(self.wavs)
+        self.device = device
+        self._recognizer: CommandRecognizer | None = None
+        self._players: tuple = ()
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+
+    def stop(self) -> None:
+        """Stop listening (from any thread); :meth:`listen` then hears nothing."""
+        self._stop.set()
+
+    def listen(self, repertoire: Repertoire, users: Sequence[UserObservation]) -> "SpeechResult":
+        """The next utterance, decoded for ``repertoire`` and these players."""
+        with self._lock:
+            self._stop.clear()
+            recognizer = self._recognizer_for(repertoire, users)
+            if self.from_files:
+                return self._from_file(recognizer)
+            return self._from_microphone(recognizer)
+
+    def _recognizer_for(self, repertoire: Repertoire, users: Sequence[UserObservation]):
+        from facilitator.speech.grammar import players_of
+        from facilitator.speech.recognizer import recognizer_for
+
+        players = players_of(users)
+        if self._recognizer is None or self._recognizer.repertoire != repertoire:
+            self._recognizer = recognizer_for(repertoire, players)
+        elif players != self._players:
+            self._recognizer.set_players(players)
+        self._players = players
+        return self._recognizer
+
+    def _from_file(self, recognizer) -> "SpeechResult":
+        from facilitator.speech.audio import read_wav
+        from facilitator.speech.listening import Listener
+
+        if not self.wavs:
+            raise FacilitatorError("no recording left to listen to (--wav); use the keys")
+        path = self.wavs.popleft()
+        listener = Listener(recognizer, source=str(path))
+        results = listener.feed(read_wav(path)) + listener.finish()
+        return _first(results, str(path))
+
+    def _from_microphone(self, recognizer) -> "SpeechResult":
+        from facilitator.speech.audio import Microphone
+        from facilitator.speech.listening import Listener
+
+        listener = Listener(recognizer, source="microphone")
+        # Past this, any utterance begun in time would have ended (they are cut at a maximum).
+        deadline = time.monotonic() + SILENCE_S + recognizer.settings.max_utterance_s
+        with Microphone(self.device) as microphone:
+            for block in microphone.blocks():
+                results = listener.feed(block)
+                if results:
+                    microphone.stop()
+                    return _first(results, "microphone")
+                if self._stop.is_set():
+                    microphone.stop()
+                    raise FacilitatorError("stopped listening")
+                if time.monotonic() > deadline:
+                    microphone.stop()
+                    raise FacilitatorError(
+                        f"heard no command for {SILENCE_S:.0f} s; press Space and speak again"
+                    )
+        raise FacilitatorError("the microphone stopped; press Space to listen again")
+
+
+def _first(results: list["SpeechResult"], source: str) -> "SpeechResult":
+    """The first understood utterance, else the first one heard, else an empty "not understood"."""
+    from facilitator.speech.results import SpeechResult
+
+    for result in results:
+        if result.understood:
+            return result
+    if results:
+        return results[0]
+    return SpeechResult(text="", confidence=0.0, decode_ms=0.0, source=source)
+
+
+def voice_input(wavs: Sequence[Path] | None = None) -> VoiceInput:
+    """The app's voice input: the recordings given, else the microphone (checked on first use)."""
+    return VoiceInput(wavs)

@@ -21,13 +21,21 @@ class VoiceCommands:
     """
 
     flow = None  # the speech confirmation flow, made on first use
+    listening = False
 
     def action_listen(self) -> None:
-        """Listen for one spoken command (in a worker); a command is then confirmed y/n."""
+        """Listen for one spoken command (in a worker); a command is then confirmed y/n.
+
+        Pressed again while listening, it stops listening.
+        """
         voice = getattr(self.app, "voice", None)
         if voice is None:
             self.say("Voice is not available here; use the keys or type with /", error=True)
             return
+        if self.listening:
+            voice.stop()
+            return
+        self.listening = True
         indicator = self.query_one("#voice", Static)
         indicator.update(Content.styled(" ● listening… ", "bold reverse $text-error"))
         indicator.add_class("-listening")
@@ -44,12 +52,16 @@ class VoiceCommands:
         self.app.call_from_thread(self._heard, result)
 
     def _heard_error(self, message: str) -> None:
-        self.query_one("#voice", Static).remove_class("-listening")
+        self._stopped_listening()
         self.say(message, error=True)
 
     def _heard(self, result) -> None:
-        self.query_one("#voice", Static).remove_class("-listening")
+        self._stopped_listening()
         self.voice_flow_event(self._flow().hear(result))
+
+    def _stopped_listening(self) -> None:
+        self.listening = False
+        self.query_one("#voice", Static).remove_class("-listening")
 
     def _flow(self):
         """The propose → yes/no flow of the speech recognizer, for this game's players."""

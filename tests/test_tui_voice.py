@@ -1,0 +1,128 @@
+"""Spoken commands through the app's voice path: real espeak-ng speech, real PocketSphinx.
+
+WAV files are spoken by espeak-ng into the test's folder and given to the app as its voice
+input (as ``facilitator teach --wav`` does). Space listens in a worker thread; the command
+heard is shown for confirmation and reaches the game only after a yes, typed or spoken.
+Speech that is not a command is reported and changes nothing.
+"""
+
+import asyncio
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from facilitator.models import Command
+from facilitator.tui.app import TeachingApp
+from facilitator.tui.screens.demonstrate import DemonstrateScreen
+from facilitator.tui.screens.dialogs import ConfirmDialog
+from facilitator.tui.session import StartOptions
+from facilitator.tui.voice import VoiceInput
+
+
+def speak(folder: Path, name: str, text: str) -> Path:
+    """``text`` spoken by espeak-ng into ``folder/name.wav``."""
+    espeak = shutil.which("espeak-ng")
+    if espeak is None:
+        pytest.fail(
+            "espeak-ng is not installed: the voice tests need it (apt-get install espeak-ng)"
+        )
+    path = folder / f"{name}.wav"
+    subprocess.run([espeak, "-s", "150", "-w", str(path), text], check=True, timeout=30)
+    return path
+
+
+async def heard(pilot) -> None:
+    """Wait until the voice worker has heard its utterance and the screen has acted on it."""
+    await pilot.app.workers.wait_for_complete()
+    await pilot.pause()
+
+
+def test_spoken_commands_are_confirmed_before_they_are_sent(tmp_path):
+    wavs = [
+        speak(tmp_path, "greeting", "greeting"),
+        speak(tmp_path, "go", "go to Ruth"),
+        speak(tmp_path, "yes", "yes"),
+        speak(tmp_path, "chatter", "what a lovely day it is today"),
+        speak(tmp_path, "joke", "tell a joke"),
+    ]
+
+    async def scenario():
+        app = TeachingApp(
+            "bingo",
+            data_root=tmp_path / "data",
+            voice=VoiceInput(wavs),
+            options=StartOptions(seed=3, coverage=True, guided=False),
+        )
+        async with app.run_test(size=(80, 24)) as pilot:
+            await pilot.press("enter")
+            screen = app.screen
+            assert isinstance(screen, DemonstrateScreen)
+            demo = app.session.demonstration
+
+            # "greeting": shown for confirmation while nothing is sent; y sends it.
+            await pilot.press("space")
+            await heard(pilot)
+            dialog = app.screen
+            assert isinstance(dialog, ConfirmDialog)
+            assert "“greeting”" in str(dialog.question) and "Greeting" in str(dialog.question)
+            assert demo.steps == ()
+            await pilot.press("y")
+            assert [s.command for s in demo.steps] == [Command(behavior="greeting")]
+            assert not screen.query_one("#voice").has_class("-listening")
+
+            # "go to Ruth", then the answer spoken too: "yes".
+            await pilot.press("space")
+            await heard(pilot)
+            assert isinstance(app.screen, ConfirmDialog)
+            assert "Navigate to user → Ruth" in str(app.screen.question)
+            await pilot.press("space")  # answer by voice
+            await heard(pilot)
+            assert demo.steps[-1].command == Command(behavior="navigate_to_user", target="p3")
+            assert len(demo.steps) == 2
+
+            # Chatter is not a command: one line says so, and nothing happens.
+            await pilot.press("space")
+            await heard(pilot)
+            assert isinstance(app.screen, DemonstrateScreen)
+            assert "Not understood" in str(screen.query_one("#proposal").render())
+            assert len(demo.steps) == 2
+
+            # A command refused with n is dropped.
+            await pilot.press("space")
+            await heard(pilot)
+            assert isinstance(app.screen, ConfirmDialog)
+            assert "Joke" in str(app.screen.question)
+            await pilot.press("n")
+            assert len(demo.steps) == 2
+            assert "Dropped" in str(screen.query_one("#proposal").render())
+
+            # No recording left: one line, and the keys keep working.
+            await pilot.press("space")
+            await heard(pilot)
+            assert "no recording left" in str(screen.query_one("#proposal").render())
+            await pilot.press("f")
+            assert demo.steps[-1].command == Command(behavior="navigate_to_front")
+
+    asyncio.run(scenario())
+
+
+def test_no_microphone_is_one_line_and_the_keys_still_work(tmp_path):
+    # An input device that does not exist stands for a machine without a microphone.
+    voice = VoiceInput(device="no such microphone")
+
+    async def scenario():
+        app = TeachingApp(
+            "bingo", data_root=tmp_path, voice=voice, options=StartOptions(seed=3, guided=False)
+        )
+        async with app.run_test(size=(80, 24)) as pilot:
+            await pilot.press("enter", "space")
+            await heard(pilot)
+            message = str(app.screen.query_one("#proposal").render())
+            assert message.startswith("no microphone") and "\n" not in message
+            assert not app.screen.query_one("#voice").has_class("-listening")
+            await pilot.press("g")
+            assert app.session.demonstration.steps[-1].command == Command(behavior="greeting")
+
+    asyncio.run(scenario())
