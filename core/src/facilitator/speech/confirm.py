@@ -1,0 +1,146 @@
+"""The paper's confirmation step: a recognized command is proposed, then a yes or no decides.
+
+:class:`ConfirmationFlow` is the API the teaching app calls. It takes what staff say
+(:meth:`~ConfirmationFlow.hear`, a :class:`~facilitator.speech.results.SpeechResult`) or type
+(:meth:`~ConfirmationFlow.type`: "y", "no", or a command's words), or a button press
+(:meth:`~ConfirmationFlow.answer`), and answers with one event saying what happened and what
+to show. Nothing reaches the simulator until the event is :class:`Accepted`.
+
+- A command is *proposed*; a new command while one is waiting replaces it.
+- "yes" accepts the waiting command, "no" drops it; with nothing waiting they change nothing.
+- "undo" withdraws a waiting command; with nothing waiting it is passed on for the app to
+  undo the last accepted one. "pause", "resume" and "new game" are always passed on.
+- Speech that is not understood leaves a waiting command waiting.
+"""
+
+from typing import Annotated, Literal
+
+from pydantic import Field, TypeAdapter
+
+from facilitator.models import Command, FrozenModel
+from facilitator.speech.grammar import CommandGrammar, Control, words_of
+from facilitator.speech.results import SpeechResult
+
+_YES = {("y",), ("yes",)}
+_NO = {("n",), ("no",)}
+
+
+class Proposed(FrozenModel):
+    """A command waits for yes or no; ``replaced`` is the one it took the place of."""
+
+    kind: Literal["proposed"] = "proposed"
+    command: Command
+    heard: str
+    confidence: float
+    prompt: str
+    replaced: Command | None = None
+
+
+class Accepted(FrozenModel):
+    """The waiting command was confirmed: send it to the simulator."""
+
+    kind: Literal["accepted"] = "accepted"
+    command: Command
+    prompt: str
+
+
+class Dropped(FrozenModel):
+    """The waiting command was turned down (or withdrawn with "undo")."""
+
+    kind: Literal["dropped"] = "dropped"
+    command: Command
+    prompt: str
+
+
+class Passed(FrozenModel):
+    """A control word for the app itself: undo the last command, pause, resume, new game."""
+
+    kind: Literal["control"] = "control"
+    control: Control
+    prompt: str
+
+
+class NotUnderstood(FrozenModel):
+    """What was heard or typed is no command; a waiting command keeps waiting."""
+
+    kind: Literal["not_understood"] = "not_understood"
+    heard: str
+    prompt: str
+
+
+class NothingWaiting(FrozenModel):
+    """A yes or no came while no command was waiting."""
+
+    kind: Literal["nothing_waiting"] = "nothing_waiting"
+    control: Control
+    prompt: str
+
+
+FlowEvent = Annotated[
+    Proposed | Accepted | Dropped | Passed | NotUnderstood | NothingWaiting,
+    Field(discriminator="kind"),
+]
+#: Reads and writes flow events as JSON (for logs and the app's tests).
+FLOW_EVENT = TypeAdapter(FlowEvent)
+
+
+class ConfirmationFlow:
+    """Propose → yes/no, for one teaching session; ``pending`` is the command waiting."""
+
+    def __init__(self, grammar: CommandGrammar) -> None:
+        self.grammar = grammar
+        self.pending: Command | None = None
+
+    def describe(self, command: Command) -> str:
+        """A command in staff's words: the behavior's title, and the player's name."""
+        title = self.grammar.repertoire.get(command.behavior).title
+        if command.target is None:
+            return title
+        names = {p.id: p.name for p in self.grammar.players}
+        return f"{title} → {names.get(command.target, command.target)}"
+
+    def hear(self, result: SpeechResult) -> FlowEvent:
+        """What a spoken utterance does to the flow."""
+        if result.command is not None:
+            return self._propose(result.command, result.text, result.confidence)
+        if result.control is not None:
+            return self._control(result.control)
+        heard = result.text or "…"
+        return NotUnderstood(heard=result.text, prompt=f"Not understood: “{heard}”; say it again")
+
+    def type(self, text: str) -> FlowEvent:
+        """What a typed line does: "y"/"yes", "n"/"no", or a command or control word."""
+        words = words_of(text)
+        if words in _YES:
+            return self._control("yes")
+        if words in _NO:
+            return self._control("no")
+        meaning = self.grammar.interpret(text)
+        if meaning is None:
+            return NotUnderstood(heard=text, prompt=f"Not a command: “{text.strip()}”")
+        if meaning.command is not None:
+            return self._propose(meaning.command, " ".join(words), 1.0)
+        assert meaning.control is not None
+        return self._control(meaning.control)
+
+    def answer(self, yes: bool) -> FlowEvent:
+        """A yes or no from a button or key."""
+        return self._control("yes" if yes else "no")
+
+    def _propose(self, command: Command, heard: str, confidence: float) -> Proposed:
+        replaced, self.pending = self.pending, command
+        prompt = f"Heard “{heard}” → {self.describe(command)}. Send it? (yes / no)"
+        return Proposed(
+            command=command, heard=heard, confidence=confidence, prompt=prompt, replaced=replaced
+        )
+
+    def _control(self, control: Control) -> FlowEvent:
+        pending = self.pending
+        if control in ("yes", "no", "undo") and pending is not None:
+            self.pending = None
+            if control == "yes":
+                return Accepted(command=pending, prompt=f"Sent: {self.describe(pending)}")
+            return Dropped(command=pending, prompt=f"Dropped: {self.describe(pending)}")
+        if control in ("yes", "no"):
+            return NothingWaiting(control=control, prompt=f"“{control}”: no command is waiting")
+        return Passed(control=control, prompt=control.replace("_", " ").capitalize())
