@@ -43,6 +43,9 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="take spoken commands from these recordings (one per press of Space) instead of "
         "the microphone",
     )
+    parser.add_argument(
+        "--device", metavar="MICROPHONE", help="the microphone to listen to (a name or a number)"
+    )
     return parser
 
 
@@ -91,8 +94,13 @@ def run(args: argparse.Namespace) -> int:
     from facilitator.tui.app import TeachingApp
     from facilitator.tui.voice import voice_input
 
+    device = int(args.device) if args.device and args.device.isdigit() else args.device
     app = TeachingApp(
-        args.activity, data_root=root, options=options, voice=voice_input(args.wav), host=host
+        args.activity,
+        data_root=root,
+        options=options,
+        voice=voice_input(args.wav, device=device),
+        host=host,
     )
     app.run()
     return 0

@@ -110,6 +110,8 @@ def _first(results: list["SpeechResult"], source: str) -> "SpeechResult":
     return SpeechResult(text="", confidence=0.0, decode_ms=0.0, source=source)
 
 
-def voice_input(wavs: Sequence[Path] | None = None) -> VoiceInput:
+def voice_input(
+    wavs: Sequence[Path] | None = None, *, device: int | str | None = None
+) -> VoiceInput:
     """The app's voice input: the recordings given, else the microphone (checked on first use)."""
-    return VoiceInput(wavs)
+    return VoiceInput(wavs, device=device)

@@ -305,9 +305,14 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
         return describe(command, self.session)
 
     def say(self, message: str, error: bool = False) -> None:
-        """Show a one-line message in the status bar until the next step."""
+        """Show a one-line message in the status bar until the next step.
+
+        A message too long for the line is also shown whole in a notification.
+        """
         self._message = Content.styled(message, "bold $text-error" if error else "bold")
         self._show_message()
+        if len(message) > self.query_one("#proposal", Static).size.width:
+            self.app.notify(message, severity="error" if error else "information", timeout=8)
 
     def _show_message(self) -> None:
         target = self.query_one("#proposal", Static)
