@@ -72,6 +72,7 @@ class TeachingApp(App[None]):
         self.session: ActivitySession | None = None
 
     def get_css_variables(self) -> dict[str, str]:
+        """The theme's variables, with text colours made readable on its background."""
         # Text colours with at least 4.5:1 contrast in light and dark themes alike.
         self.theme_variables = readable(super().get_css_variables())
         return self.theme_variables

@@ -19,6 +19,7 @@ def luminance(colour: Color) -> float:
     """WCAG relative luminance of an opaque colour."""
 
     def channel(value: int) -> float:
+        """One sRGB channel, linearised."""
         v = value / 255
         return v / 12.92 if v <= 0.03928 else ((v + 0.055) / 1.055) ** 2.4
 

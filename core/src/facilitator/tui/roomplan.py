@@ -40,6 +40,7 @@ class _Grid:
         self.cells = [[(" ", "") for _ in range(width)] for _ in range(height)]
 
     def put(self, row: int, col: int, text: str, role: str) -> None:
+        """Write ``text`` from (``row``, ``col``); what falls outside is dropped."""
         if not 0 <= row < len(self.cells):
             return
         for i, char in enumerate(text):
@@ -47,6 +48,7 @@ class _Grid:
                 self.cells[row][col + i] = (char, role)
 
     def lines(self) -> list[Line]:
+        """Each row as runs of text sharing a role."""
         out: list[Line] = []
         for row in self.cells:
             runs: Line = []
@@ -87,6 +89,7 @@ class _Column:
 
     @property
     def centre(self) -> int:
+        """The column in the middle."""
         return self.left + self.width // 2
 
 

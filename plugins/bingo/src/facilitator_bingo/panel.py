@@ -151,6 +151,7 @@ class BingoPanel(ActivityPanel):
             grid.styles.grid_size_columns = columns
 
     def show(self, observation: Observation, world: WorldState | None) -> None:
+        """Show the calls and every card after a step."""
         called = observation.called if isinstance(observation, BingoObservation) else ()
         self.query_one(CalledNumbers).show(called)
         grid = self.query_one("#cards", Grid)

@@ -238,6 +238,7 @@ class TeachScreen(Screen[None]):
         system = InteractionSystem(activity, policy)
 
         def progress(done: int) -> None:
+            """Say how far the evaluation is."""
             self.app.call_from_thread(self._status, f"Evaluating… game {done} of {games}")
 
         tally = system.simulate(

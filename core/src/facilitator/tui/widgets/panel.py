@@ -41,6 +41,7 @@ class GenericPanel(ActivityPanel):
         yield Static(id="truth")
 
     def show(self, observation: Observation, world: WorldState | None) -> None:
+        """List the activity's own fields, the simulator-only ones apart."""
         seen = {k: v for k, v in observation if k not in Observation.model_fields}
         lines = [Content.styled("What the robot observes", "bold")]
         lines += [Content.assemble((f"{k}: ", "bold"), _value(v)) for k, v in seen.items()]
