@@ -356,3 +356,25 @@ def test_text_keeps_contrast_in_both_default_themes(tmp_path, theme):
             assert colours == {Color.parse(variables["text-warning"]).hex.lower()}
 
     run(scenario())
+
+
+def test_a_new_game_leaves_the_unfinished_one_resumable(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await start(pilot)
+            await pilot.press("g", "c")
+            first = app.session.demonstration
+            await pilot.press("ctrl+n")
+            assert isinstance(app.screen, SetupScreen)
+            await pilot.press("f2")  # back to the game being played, nothing lost
+            assert app.session.demonstration is first and len(first.steps) == 2
+            await pilot.press("ctrl+n", "enter")
+            second = app.session.demonstration
+            assert second is not first and isinstance(app.screen, DemonstrateScreen)
+            await pilot.press("g")
+            assert second.path != first.path
+        unfinished = {r.path: r.steps for r in app.session.folder.unfinished()}
+        assert unfinished == {first.path: 2, second.path: 1}
+
+    run(scenario())
