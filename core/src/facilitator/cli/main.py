@@ -25,6 +25,7 @@ COMMANDS = (
     "facilitate",
     "cards",
     "perceive",
+    "listen",
 )
 
 
