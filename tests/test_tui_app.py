@@ -163,6 +163,14 @@ def test_guided_teaching_proposes_and_enter_accepts(tmp_path):
                 f"{played.commands} inputs · {played.accepted} accepted · "
                 f"{played.corrections} correction{'' if played.corrections == 1 else 's'}"
             )
+            # And the game taught the full policy: Scenario 3 at 100% in the Teach screen.
+            await pilot.press("y", "f3", "l")
+            await app.workers.wait_for_complete()
+            await pilot.press("e")
+            await app.workers.wait_for_complete()
+            await pilot.pause()
+            lines = app.screen.tally.lines()
+            assert all(line.instances > 0 and line.success_rate == 1.0 for line in lines), lines
 
     run(scenario())
 
@@ -237,6 +245,9 @@ def test_the_watch_screen_steps_plays_and_tallies(tmp_path):
             assert "paused at 50 steps/s (+/-)" in status and "unsure" in status
             entries = "\n".join(str(e) for e in watch.query_one(StepLog).entries)
             assert "? unsure" in entries
+            await pilot.press("r")  # restart: the first game again, an empty tally
+            assert watch.runner.observation.k == 0 and watch.runner.tally.steps == 0
+            assert not watch.query_one(StepLog).entries
 
     run(scenario())
 
@@ -256,33 +267,67 @@ def test_the_picker_lists_installed_activities(tmp_path):
     run(scenario())
 
 
-def test_the_help_lists_every_key(tmp_path):
+def help_text(app) -> str:
+    assert isinstance(app.screen, HelpScreen)
+    return "\n".join(str(s.render()) for s in app.screen.query(".help-section"))
+
+
+def test_the_help_lists_every_key_of_the_demonstrate_screen(tmp_path):
     async def scenario():
         app = new_app(tmp_path)
         async with app.run_test(size=(80, 24)) as pilot:
             await start(pilot)
             await pilot.press("question_mark")
-            assert isinstance(app.screen, HelpScreen)
-            text = "\n".join(str(s.render()) for s in app.screen.query(".help-section"))
+            text = help_text(app)
             for key in (
                 "Enter",
                 "Space",
                 "Backspace / ctrl+z",
                 "ctrl+s",
+                "ctrl+n",
+                "Esc",
                 "F1",
                 "F2",
                 "F3",
                 "F4",
                 "ctrl+q",
                 "/",
+                "1 … 9",
+                "y / n",
             ):
-                assert key in text
+                assert key in text, key
             for key in app.session.keys.values():
                 assert f"\n{key} " in text
             await pilot.press("escape")
             assert isinstance(app.screen, DemonstrateScreen)
             await pilot.press("f1")
             assert isinstance(app.screen, HelpScreen)
+
+    run(scenario())
+
+
+@pytest.mark.parametrize("where", ["picker", "setup", "f2", "f3", "f4"])
+def test_the_help_lists_every_key_of_each_screen_in_words(tmp_path, where):
+    from facilitator.tui.screens.help import key_label
+
+    async def scenario():
+        app = new_app(tmp_path, activity=None if where == "picker" else "bingo")
+        async with app.run_test(size=(80, 24)) as pilot:
+            await pilot.pause()
+            if where.startswith("f"):
+                await start(pilot)
+                await pilot.press(where)
+            shown = app.screen
+            await pilot.press("f1")
+            text = help_text(app)
+            for binding in (*shown.BINDINGS, *app.BINDINGS):
+                if binding.description:
+                    said = binding.tooltip or binding.description
+                    assert f"{key_label(binding.key)}" in text and said[1:] in text, said
+            for keys, what in getattr(shown, "HELP_KEYS", ()):
+                assert keys in text and what[1:] in text
+            await pilot.press("escape")
+            assert app.screen is shown
 
     run(scenario())
 
@@ -376,5 +421,135 @@ def test_a_new_game_leaves_the_unfinished_one_resumable(tmp_path):
             assert second.path != first.path
         unfinished = {r.path: r.steps for r in app.session.folder.unfinished()}
         assert unfinished == {first.path: 2, second.path: 1}
+
+    run(scenario())
+
+
+def test_the_setup_form_is_filled_in_by_keys_and_the_game_follows_it(tmp_path):
+    async def scenario():
+        app = new_app(tmp_path, coverage=False)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await pilot.pause()
+            setup = app.screen
+            assert setup.query_one("#seed").value == "3"  # the seed is shown, to replay a game
+            assert "● Random game" in str(setup.query_one("#game").render())
+            # Players: 3; names; the game kind with →; a new seed drawn, then one typed.
+            await pilot.press("backspace", "3", "tab", *"Ada, Bo, Cy", "tab", "right", "tab")
+            assert "● Coverage game" in str(setup.query_one("#game").render())
+            drawn = []
+            for _ in range(2):
+                await pilot.press("ctrl+r")
+                drawn.append(setup.query_one("#seed").value)
+            assert all(0 <= int(seed) < 100_000 for seed in drawn) and drawn != ["3", "3"]
+            await pilot.press("end", *["backspace"] * 6, "4", "2", "tab", "tab")
+            # Guidance is off (--no-guidance); Space ticks it, and the tick shows without colour.
+            guided = setup.query_one("#guided")
+            assert app.focused is guided and "✓" not in str(guided.render())
+            await pilot.press("space")
+            assert "✓" in str(guided.render())
+            await pilot.press("enter")  # Enter on the box starts the game, it does not untick it
+            screen = app.screen
+            assert isinstance(screen, DemonstrateScreen)
+            demo = app.session.demonstration
+            assert (demo.settings.players, demo.settings.names) == (3, ("Ada", "Bo", "Cy"))
+            assert (demo.settings.coverage, demo.settings.seed) == (True, 42)
+            assert app.session.guidance.enabled
+            assert screen.sub_title == "seed 42 · coverage game"
+            assert [u.name for u in demo.observation.users] == ["Ada", "Bo", "Cy"]
+            await pilot.press("g")
+        header = load_trajectory(demo.path).header
+        assert (header.seed, header.players, header.coverage) == (42, 3, True)
+
+    run(scenario())
+
+
+def test_the_bingo_panel_shows_the_calls_and_each_card_with_its_markers(tmp_path):
+    from facilitator_bingo.panel import CalledNumbers, PlayerCard
+
+    async def scenario():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(120, 40)) as pilot:
+            screen = await start(pilot)
+            demo = app.session.demonstration
+            # Play until the robot stands beside a player whose card carries a wrong marker.
+            while not (
+                demo.observation.beside is not None
+                and demo.world.user(demo.observation.beside.id).activity_state
+                == "incorrectly_marked"
+            ):
+                await pilot.press(*keys_for(app, demo.activity.instructed(demo.observation)))
+            await pilot.pause()
+            world, observation = demo.world, demo.observation
+            called = str(screen.query_one(CalledNumbers).render())
+            assert called.startswith(f"Called {len(world.called)}: ")
+            assert called.endswith(f"{'BINGO'[(world.called[-1] - 1) // 15]}{world.called[-1]}")
+            cards = list(screen.query(PlayerCard))
+            assert len(cards) == len(observation.users)
+            for card, user in zip(cards, observation.users, strict=True):
+                text = str(card.render())
+                lines = text.splitlines()
+                seen = user.activity_state.replace("_", " ")
+                true = world.user(user.id).activity_state.replace("_", " ")
+                # What the robot observes comes first; what only the simulator knows, apart.
+                assert lines[0] == f"{user.seat + 1} {user.name}"
+                assert lines[1] == f"seen: {seen}"
+                assert f"true: {true}" in lines[-2]
+                marked = set(world.marked[user.seat])
+                for number in marked & set(world.called):
+                    assert f"{number:>3}●" in text
+                for number in marked - set(world.called):
+                    assert f"{number:>3}✗" in text
+                for number in set(world.called) - marked:
+                    if number in world.cards[user.seat].numbers:
+                        assert f"{number:>3}○" in text
+            helped = cards[observation.beside.seat]
+            assert "✗" in str(helped.render())
+
+    run(scenario())
+
+
+def test_the_teach_screen_learns_from_the_chosen_games_only(tmp_path):
+    from facilitator.demonstrators import ScriptedDemonstrator, demonstrate
+    from facilitator.plugins import default_host
+    from facilitator.recording import save_trajectory
+
+    bingo = default_host().activity("bingo")
+    folder = tmp_path / "bingo"
+    whole = demonstrate(bingo, ScriptedDemonstrator(bingo), seed=11, players=4, coverage=True)
+    save_trajectory(folder / "a-whole.jsonl", whole)
+    save_trajectory(folder / "b-short.jsonl", whole.model_copy(update={"steps": whole.steps[:5]}))
+    (folder / "c-broken.jsonl").write_text("not a trajectory\n")
+
+    async def scenario():
+        app = new_app(tmp_path)
+        async with app.run_test(size=(80, 24)) as pilot:
+            await pilot.pause()
+            await pilot.press("f3")
+            teach = app.screen
+            rows = table_cells(teach.query_one("#recordings"))
+            assert [r[0] for r in rows] == ["✓", "✓", " "]  # the readable games are chosen
+            assert rows[0][5] == str(len(whole)) and rows[1][5] == "5"
+            assert rows[2][6].startswith("line 1: not valid JSON")
+            status = lambda: str(teach.query_one("#teach-status").render())  # noqa: E731
+            await pilot.press("down", "down", "space")
+            assert "cannot be used" in status() and "c-broken.jsonl" in status()
+            await pilot.press("up", "up", "space")  # drop the whole game
+            assert status().startswith("1 of 3 chosen (5 steps)")
+            await pilot.press("2")
+            covered = {row[2]: row[0] for row in table_cells(teach.query_one("#coverage-table"))}
+            assert covered["Start ANR"] == "yes" and covered["Help AR bingo"] == "not yet"
+            await pilot.press("l")
+            await app.workers.wait_for_complete()
+            await pilot.pause()
+            assert "from 1 demonstration," in status()
+            assert app.session.policy.decide(whole.steps[-1].observation).command != (
+                whole.steps[-1].command
+            )  # five steps never showed the end of the game
+            await pilot.press("a", "l")
+            await app.workers.wait_for_complete()
+            await pilot.pause()
+            assert "from 2 demonstrations," in status()
+            await pilot.press("a", "l")  # pressed again, "a" chooses none
+            assert "Choose at least one demonstration first" in status()
 
     run(scenario())

@@ -116,3 +116,29 @@ def test_watch(snap_compare, tmp_path, size):
         await settle(pilot)
 
     assert snap_compare(app_for(tmp_path), terminal_size=size, run_before=run_before)
+
+
+@pytest.mark.parametrize("size", SIZES)
+def test_teach_coverage(snap_compare, tmp_path, size):
+    recorded(tmp_path, learn_policy=False)
+
+    async def run_before(pilot):
+        # Only the short random game: some situations are not covered yet.
+        await pilot.press("f3", "space", "2")
+        await settle(pilot)
+
+    assert snap_compare(app_for(tmp_path), terminal_size=size, run_before=run_before)
+
+
+@pytest.mark.parametrize("size", SIZES)
+def test_resume_offer(snap_compare, tmp_path, size):
+    bingo = default_host().activity("bingo")
+    game = demonstrate(
+        bingo, ScriptedDemonstrator(bingo, name="Ann"), seed=11, players=4, coverage=True
+    )
+    header = game.header.model_copy(update={"created": CREATED})
+    unfinished = game.model_copy(
+        update={"header": header, "steps": game.steps[:7], "complete": False}
+    )
+    save_trajectory(tmp_path / "bingo" / "unfinished.jsonl", unfinished)
+    assert snap_compare(app_for(tmp_path), terminal_size=size)

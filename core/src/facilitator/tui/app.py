@@ -46,11 +46,11 @@ class TeachingApp(App[None]):
     HORIZONTAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-narrow"), (110, "-wide")]
     VERTICAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-short"), (32, "-tall")]
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("f1,question_mark", "help", "Help"),
-        Binding("f2", "show('demonstrate')", "Demonstrate"),
-        Binding("f3", "show('teach')", "Teach"),
-        Binding("f4", "show('watch')", "Watch"),
-        Binding("ctrl+q", "quit", "Quit"),
+        Binding("f1,question_mark", "help", "Help", tooltip="this list of keys"),
+        Binding("f2", "show('demonstrate')", "Demonstrate", tooltip="Demonstrate: play a game"),
+        Binding("f3", "show('teach')", "Teach", tooltip="Teach: learn from the games"),
+        Binding("f4", "show('watch')", "Watch", tooltip="Watch: the robot on its own"),
+        Binding("ctrl+q", "quit", "Quit", tooltip="quit (an unfinished game stays resumable)"),
     ]
 
     def __init__(
@@ -76,6 +76,10 @@ class TeachingApp(App[None]):
         # Text colours with at least 4.5:1 contrast in light and dark themes alike.
         self.theme_variables = readable(super().get_css_variables())
         return self.theme_variables
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        # The screens of an activity are offered only once an activity is open.
+        return not (action == "show" and self.session is None)
 
     def on_mount(self) -> None:
         if self.activity_name is not None:

@@ -47,13 +47,47 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
     # No widget takes the keys: they go to the screen, where each behavior has its own.
     AUTO_FOCUS = ""
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("enter", "accept", "Accept"),
-        Binding("space", "listen", "Speak"),
-        Binding("slash", "type", "Type", show=False),
-        Binding("backspace,ctrl+z", "undo", "Undo"),
-        Binding("ctrl+s", "save", "Save"),
-        Binding("ctrl+n", "new_game", "New game", show=False),
-        Binding("escape", "leave_input", "Back to keys", show=False),
+        Binding(
+            "enter",
+            "accept",
+            "Accept",
+            tooltip="accept the proposed command; while asked which player, the one suggested",
+        ),
+        Binding(
+            "space",
+            "listen",
+            "Speak",
+            tooltip="speak a command (the robot listens; press again to stop listening)",
+        ),
+        Binding(
+            "slash",
+            "type",
+            "Type",
+            show=False,
+            tooltip="type a command: → takes the completion, Enter gives it",
+        ),
+        Binding("backspace,ctrl+z", "undo", "Undo", tooltip="undo the last step"),
+        Binding("ctrl+s", "save", "Save", tooltip="save the game once it has ended"),
+        Binding(
+            "ctrl+n",
+            "new_game",
+            "New game",
+            show=False,
+            tooltip="set up a new game (an unfinished one can be resumed later)",
+        ),
+        Binding(
+            "escape",
+            "leave_input",
+            "Back to keys",
+            show=False,
+            tooltip="cancel the choice of a player; leave the typing line",
+        ),
+    ]
+    #: Keys the help lists that are not bindings: the player's number, the dialogs' answers.
+    HELP_KEYS: ClassVar[list[tuple[str, str]]] = [
+        ("1 … 9", "the player's number, when a behavior asks which player"),
+        ("y / n", "answer a question (send a heard command, save the game, resume)"),
+        ("Tab", "move to the activity's panel, to scroll it with ↑ ↓ (Esc comes back)"),
     ]
 
     def __init__(self, session: ActivitySession) -> None:
@@ -290,8 +324,8 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
         except FacilitatorError as exc:
             self.say(str(exc), error=True)
             return
-        name = self.demo.path.name if self.demo.path else "the demonstration"
-        self.say(f"Saved {name} ({len(trajectory)} steps). F3: teach from it · ctrl+n: new game")
+        # Short enough for an 80-column status line; the Teach screen lists the file.
+        self.say(f"Saved: {len(trajectory)} steps. F3 teaches the robot from it · ctrl+n new game")
         self._others = None
 
     def action_new_game(self) -> None:

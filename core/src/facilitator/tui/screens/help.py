@@ -30,8 +30,12 @@ def key_label(keys: str) -> str:
 
 
 def binding_rows(bindings: Iterable[Binding]) -> list[tuple[str, str]]:
-    """(keys, what they do) for every binding with a description."""
-    return [(key_label(b.key), b.description) for b in bindings if b.description]
+    """(keys, what they do) for every binding with a description.
+
+    The footer has room for a word or two (the description); the help says it in full (the
+    binding's tooltip) where there is one.
+    """
+    return [(key_label(b.key), b.tooltip or b.description) for b in bindings if b.description]
 
 
 class HelpScreen(ModalScreen[None]):
@@ -54,7 +58,8 @@ class HelpScreen(ModalScreen[None]):
                 width = max(len(k) for k, _ in rows) + 2
                 lines = [Content.styled(title, "bold underline")]
                 lines += [
-                    Content.assemble((k.ljust(width), "bold $text-primary"), d) for k, d in rows
+                    Content.assemble((k.ljust(width), "bold $text-primary"), d[:1].upper() + d[1:])
+                    for k, d in rows
                 ]
                 yield Static(Content("\n").join(lines), classes="help-section")
             room = [Content.styled("The room", "bold underline")]
@@ -70,7 +75,9 @@ def sections_for(
     app_bindings: Iterable[Binding], screen: Screen, behavior_keys: dict[str, str] | None
 ) -> list[tuple[str, list[tuple[str, str]]]]:
     """The help's sections for ``screen``: its keys, the behavior keys, the app's keys."""
-    sections = [(screen.title or "This screen", binding_rows(getattr(screen, "BINDINGS", [])))]
+    # HELP_KEYS lists what a screen's widgets do with keys that are not bindings of its own.
+    rows = binding_rows(getattr(screen, "BINDINGS", [])) + list(getattr(screen, "HELP_KEYS", []))
+    sections = [(screen.title or "This screen", rows)]
     if behavior_keys:
         sections.append(
             (

@@ -1,5 +1,7 @@
 """The activity picker, shown when ``facilitator teach`` is run without an activity."""
 
+from typing import ClassVar
+
 from textual.app import ComposeResult
 from textual.content import Content
 from textual.screen import Screen
@@ -13,6 +15,11 @@ class PickerScreen(Screen[None]):
     """Choose which installed activity to teach."""
 
     AUTO_FOCUS = "OptionList"
+    #: The list's keys, for the help.
+    HELP_KEYS: ClassVar[list[tuple[str, str]]] = [
+        ("↑ ↓", "choose an activity"),
+        ("Enter", "open it"),
+    ]
 
     def __init__(self, activities: dict[str, Activity]) -> None:
         super().__init__()

@@ -7,19 +7,15 @@ from textual.binding import Binding, BindingType
 from textual.containers import Grid, Vertical
 from textual.content import Content
 from textual.screen import Screen
-from textual.widgets import (
-    Button,
-    Checkbox,
-    Footer,
-    Header,
-    Input,
-    Label,
-    Static,
-)
+from textual.widgets import Button, Footer, Header, Input, Label, Static
 
 from facilitator.errors import FacilitatorError
 from facilitator.tui.demonstration import SessionSettings
 from facilitator.tui.session import ActivitySession, new_seed
+from facilitator.tui.widgets.choice import Choice, TickBox
+
+#: The two kinds of game, in the order the set-up offers them.
+GAMES = ("Random game", "Coverage game: every situation occurs")
 
 
 def read_settings(
@@ -62,7 +58,14 @@ class SetupScreen(Screen[None]):
     AUTO_FOCUS = "#players"
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("ctrl+s", "start", "Start the game"),
-        Binding("ctrl+r", "reseed", "New seed"),
+        Binding("enter", "start", "Start the game", show=False),
+        Binding("ctrl+r", "reseed", "New seed", tooltip="draw a new random seed"),
+    ]
+    #: Keys of the form's fields, for the help.
+    HELP_KEYS: ClassVar[list[tuple[str, str]]] = [
+        ("Tab / shift+Tab", "next / previous field"),
+        ("← →", "random game or coverage game (on the Game line)"),
+        ("Space", "tick or untick a box"),
     ]
 
     def __init__(self, session: ActivitySession) -> None:
@@ -85,17 +88,13 @@ class SetupScreen(Screen[None]):
                     placeholder="optional: Mary, John, … (one per player)",
                 )
                 yield Label("Game")
-                yield Checkbox(
-                    "Coverage game: every situation occurs",
-                    value=s.coverage,
-                    id="coverage-game",
-                )
+                yield Choice(GAMES, index=int(s.coverage), id="game")
                 yield Label("Seed")
                 yield Input(str(s.seed), id="seed", type="integer")
                 yield Label("Your name")
                 yield Input(s.demonstrator, id="demonstrator")
                 yield Label("Guidance")
-                yield Checkbox(
+                yield TickBox(
                     "Propose commands from what the robot learned so far",
                     value=self.session.options.guided,
                     id="guided",
@@ -106,12 +105,14 @@ class SetupScreen(Screen[None]):
                 Content.assemble(
                     ("Tab", "bold reverse"),
                     " next field  ",
+                    ("← →", "bold reverse"),
+                    " random or coverage  ",
                     ("Space", "bold reverse"),
-                    " ticks a box  ",
+                    " ticks a box\n",
                     ("Enter", "bold reverse"),
-                    " start  ",
+                    " starts the game  ",
                     ("ctrl+r", "bold reverse"),
-                    " new seed\n",
+                    " draws a new seed\n",
                     (
                         "The same seed replays the same game; a coverage game shows every "
                         "situation the robot must learn.",
@@ -144,11 +145,11 @@ class SetupScreen(Screen[None]):
                 self.query_one("#demonstrator", Input).value,
                 self.query_one("#players", Input).value,
                 self.query_one("#names", Input).value,
-                self.query_one("#coverage-game", Checkbox).value,
+                self.query_one("#game", Choice).index == 1,
                 self.query_one("#seed", Input).value,
             )
         except FacilitatorError as exc:
             self.query_one("#error", Static).update(Content.styled(str(exc), "bold $text-error"))
             return
-        guided = self.query_one("#guided", Checkbox).value
+        guided = self.query_one("#guided", TickBox).value
         self.app.start_demonstration(settings, guided)  # type: ignore[attr-defined]

@@ -16,11 +16,37 @@ from facilitator.tui.coverage import coverage
 from facilitator.tui.datafolder import Recording
 from facilitator.tui.guidance import plural
 from facilitator.tui.session import ActivitySession
-from facilitator.tui.widgets.tally import TallyTable, behavior_label, short, themed
+from facilitator.tui.widgets.tally import (
+    TallyTable,
+    behavior_label,
+    footnote,
+    is_wide,
+    set_columns,
+    short,
+    situations,
+    themed,
+)
 
 #: Seed of the first evaluation game: apart from the seeds staff usually demonstrate with.
 EVALUATION_SEED = 1000
 GAME_CHOICES = (1, 5, 10, 20, 50, 100)
+COVERAGE_COLUMNS = ("Covered", "Steps", "Activity state", "Request", "User state", "Expected")
+#: On a narrow terminal the situation takes one column, so that the expected behavior fits.
+COVERAGE_NARROW_COLUMNS = ("Covered", "Steps", "Situation", "Expected")
+
+
+def problem_in_file(recording: Recording) -> str:
+    """What is wrong with an unreadable file, without its path (the table names the file).
+
+    ``/…/game.jsonl:3: step index 4 …`` becomes ``line 3: step index 4 …``.
+    """
+    text = recording.problem or "unreadable"
+    prefix = f"{recording.path}:"
+    if not text.startswith(prefix):
+        return text
+    rest = text[len(prefix) :].lstrip()
+    line, sep, message = rest.partition(": ")
+    return f"line {line}: {message}" if sep and line.isdigit() else rest
 
 
 class TeachScreen(Screen[None]):
@@ -28,15 +54,46 @@ class TeachScreen(Screen[None]):
 
     AUTO_FOCUS = "#recordings"
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("space", "toggle", "Choose"),
-        Binding("a", "choose_all", "Choose all", show=False),
-        Binding("l", "learn", "Learn"),
-        Binding("e", "evaluate", "Evaluate"),
-        Binding("plus,equals_sign", "more_games", "More games", show=False),
-        Binding("minus", "fewer_games", "Fewer games", show=False),
-        Binding("1", "view('rules')", "Rules", show=False),
-        Binding("2", "view('coverage')", "Coverage", show=False),
-        Binding("3", "view('evaluation')", "Table I", show=False),
+        Binding("space", "toggle", "Choose", tooltip="choose or drop the highlighted game"),
+        Binding(
+            "a",
+            "choose_all",
+            "Choose all",
+            show=False,
+            tooltip="choose every game (pressed again: none)",
+        ),
+        Binding("l", "learn", "Learn", tooltip="learn a policy from the chosen games and save it"),
+        Binding("e", "evaluate", "Evaluate", tooltip="run the policy on simulated games (Table I)"),
+        Binding(
+            "plus,equals_sign",
+            "more_games",
+            "More games",
+            show=False,
+            tooltip="evaluate on more games",
+        ),
+        Binding(
+            "minus", "fewer_games", "Fewer games", show=False, tooltip="evaluate on fewer games"
+        ),
+        Binding("1", "view('rules')", "Rules", show=False, tooltip="the rules the robot learned"),
+        Binding(
+            "2",
+            "view('coverage')",
+            "Coverage",
+            show=False,
+            tooltip="the situations the chosen games covered, and which not yet",
+        ),
+        Binding(
+            "3",
+            "view('evaluation')",
+            "Table I",
+            show=False,
+            tooltip="Table I: how the policy did on simulated games",
+        ),
+    ]
+    #: The list's keys, for the help.
+    HELP_KEYS: ClassVar[list[tuple[str, str]]] = [
+        ("↑ ↓", "move in the list of games"),
+        ("Tab", "move to the view below, to scroll it with ↑ ↓"),
     ]
 
     def __init__(self, session: ActivitySession) -> None:
@@ -45,6 +102,8 @@ class TeachScreen(Screen[None]):
         self.recordings: list[Recording] = []
         self.chosen: set[str] = set()
         self.games = 20
+        #: Table I of the last evaluation, or None before any.
+        self.tally = None
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -70,15 +129,18 @@ class TeachScreen(Screen[None]):
         self.query_one("#recordings", DataTable).add_columns(
             "Use", "Demonstration", "By", "Seed", "Game", "Steps", "State"
         )
-        self.query_one("#coverage-table", DataTable).add_columns(
-            "Covered", "Steps", "Activity state", "Request", "User state", "Expected"
-        )
         self.reload(choose_new=True)
         if self.session.policy is not None:
             self._show_rules()
 
     def on_screen_resume(self) -> None:
         self.reload(choose_new=True)
+
+    def on_resize(self) -> None:
+        # The tables' columns depend on the terminal's width.
+        self._fill_coverage()
+        if self.tally is not None:
+            self._show_tally()
 
     # --- demonstrations ---------------------------------------------------------------------
 
@@ -105,7 +167,7 @@ class TeachScreen(Screen[None]):
             h = r.header
             use = "✓" if r.path.name in self.chosen else " "
             if h is None:
-                problem = themed(self, short(r.problem or "unreadable", 60), "bold $text-error")
+                problem = themed(self, short(problem_in_file(r), 60), "bold $text-error")
                 table.add_row(" ", r.path.name, "", "", "", "", problem, key=r.path.name)
                 continue
             state = "complete" if r.complete else "unfinished"
@@ -137,7 +199,7 @@ class TeachScreen(Screen[None]):
             return
         r = self.recordings[table.cursor_row]
         if r.trajectory is None:
-            self._status(f"{r.path.name} cannot be used: {r.problem}", error=True)
+            self._status(f"{r.path.name} cannot be used: {problem_in_file(r)}", error=True)
             return
         self.chosen ^= {r.path.name}
         self._fill_recordings()
@@ -154,21 +216,26 @@ class TeachScreen(Screen[None]):
 
     def _fill_coverage(self) -> None:
         table = self.query_one("#coverage-table", DataTable)
-        table.clear()
+        wide = is_wide(self)
+        set_columns(table, COVERAGE_COLUMNS if wide else COVERAGE_NARROW_COLUMNS)
         titles = {b.name: b.title for b in self.session.repertoire.behaviors}
-        for line in coverage(self.session.activity, self._chosen()):
+        lines = coverage(self.session.activity, self._chosen())
+        labels = [
+            (c.label.activity_state, c.label.assistance_request, c.label.user_activity_state)
+            for c in lines
+        ]
+        for line, (stage, request, user), together in zip(
+            lines, labels, situations(labels), strict=True
+        ):
             covered = "yes" if line.steps else "not yet"
             style = "" if line.steps else "bold $text-warning"
             expected = behavior_label(self, titles, line.expected, 64) if line.expected else ""
-            cells = (
-                covered,
-                str(line.steps),
-                line.label.activity_state,
-                line.label.assistance_request,
-                line.label.user_activity_state.replace("_", " "),
-                expected or "(not in Table I)",
-            )
+            where = (stage, request, user.replace("_", " ")) if wide else (together,)
+            cells = (covered, str(line.steps), *where, expected or "(not in Table I)")
             table.add_row(*(themed(self, c, style) for c in cells))
+        self.query_one("#coverage").border_subtitle = footnote(
+            line.label.assistance_request for line in lines
+        )
 
     # --- learning and evaluating -------------------------------------------------------------
 
@@ -206,8 +273,12 @@ class TeachScreen(Screen[None]):
 
     def _show_rules(self) -> None:
         policy = self.session.policy
-        text = "\n\n".join(policy.rules()) if policy is not None else ""
-        self.query_one("#rules-text", Static).update(Content(text))
+        rules = []
+        for rule in policy.rules() if policy is not None else ():
+            # Each rule's first line names its behavior; bold, so the eye finds the next one.
+            head, _, body = rule.partition("\n")
+            rules.append(Content.assemble((head, "bold"), "\n" if body else "", body))
+        self.query_one("#rules-text", Static).update(Content("\n\n").join(rules))
 
     def action_more_games(self) -> None:
         """Evaluate on more games."""
@@ -248,11 +319,18 @@ class TeachScreen(Screen[None]):
 
     def _evaluated(self, tally, games: int) -> None:
         self.tally = tally
-        self.query_one("#evaluation-table", TallyTable).show(tally.lines())
+        self._show_tally()
         players = self.session.activity.default_players
         self._status(
             f"Table I: {games} games · {players} players · {tally.steps} steps · "
             f"{tally.success_rate:.1%} as expected"
+        )
+
+    def _show_tally(self) -> None:
+        lines = self.tally.lines()
+        self.query_one("#evaluation-table", TallyTable).show(lines)
+        self.query_one("#evaluation").border_subtitle = footnote(
+            line.assistance_request for line in lines
         )
 
     def action_view(self, view: str) -> None:

@@ -20,7 +20,7 @@ from facilitator.tui.watching import Watched, WatchRun
 from facilitator.tui.widgets.panel import panel_for
 from facilitator.tui.widgets.room import RoomView
 from facilitator.tui.widgets.steplog import StepLog
-from facilitator.tui.widgets.tally import TallyTable
+from facilitator.tui.widgets.tally import TallyTable, footnote
 
 SPEEDS = (1, 2, 5, 10, 20, 50, 100, 200)
 #: The screen redraws at most this often; faster speeds play several steps per frame.
@@ -34,11 +34,15 @@ class WatchScreen(Screen[None]):
     # No widget takes the keys: they go to the screen, where each behavior has its own.
     AUTO_FOCUS = ""
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("space", "play_pause", "Play"),
-        Binding("s,right", "step", "Step"),
-        Binding("plus,equals_sign", "faster", "Faster", show=False),
-        Binding("minus", "slower", "Slower", show=False),
-        Binding("r", "restart", "Restart"),
+        Binding("space", "play_pause", "Play", tooltip="play the games, or pause them"),
+        Binding("s,right", "step", "Step", tooltip="play one step (pauses first)"),
+        Binding("plus,equals_sign", "faster", "Faster", show=False, tooltip="play faster"),
+        Binding("minus", "slower", "Slower", show=False, tooltip="play slower"),
+        Binding("r", "restart", "Restart", tooltip="start the games again from the first"),
+    ]
+    #: Keys the help lists that are not bindings of the screen.
+    HELP_KEYS: ClassVar[list[tuple[str, str]]] = [
+        ("Tab", "move to the activity's panel, to scroll it with ↑ ↓"),
     ]
 
     def __init__(self, session: ActivitySession) -> None:
@@ -82,6 +86,10 @@ class WatchScreen(Screen[None]):
 
     def on_screen_suspend(self) -> None:
         self._stop()
+
+    def on_resize(self) -> None:
+        # Table I's columns depend on the terminal's width.
+        self._draw()
 
     def restart_if_new(self) -> None:
         """Start over when a policy was learned since the last run."""
@@ -188,6 +196,7 @@ class WatchScreen(Screen[None]):
         table = self.query_one("#tally", TallyTable)
         lines = run.tally.lines()
         table.show(lines)
+        table.border_subtitle = footnote(line.assistance_request for line in lines)
         if self.last is not None:  # the cursor follows the situation just tallied
             label = self.last.record.label
             expected = self.last.record.expected.behavior

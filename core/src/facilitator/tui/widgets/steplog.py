@@ -11,6 +11,17 @@ from textual.widget import Widget
 
 #: Entries kept; the screen shows the last few that fit.
 KEEP = 200
+#: Cells a wrapped line's continuation is indented by, so each step still reads as one.
+INDENT = 4
+
+
+def wrap(line: Content, width: int) -> list[Content]:
+    """``line`` on lines of ``width`` cells, continuation lines indented."""
+    parts = line.wrap(width)
+    if len(parts) == 1 or width <= 2 * INDENT:
+        return parts
+    rest = Content(" ").join(parts[1:]).wrap(width - INDENT)
+    return [parts[0], *(Content.assemble(" " * INDENT, part) for part in rest)]
 
 
 class StepLog(Widget):
@@ -40,7 +51,7 @@ class StepLog(Widget):
             return Content("")
         lines: list[Content] = []
         for entry in reversed(self.entries):
-            wrapped = [part for line in entry.split("\n") for part in line.wrap(width)]
+            wrapped = [part for line in entry.split("\n") for part in wrap(line, width)]
             lines = wrapped + lines
             if len(lines) >= height:
                 break
