@@ -130,7 +130,8 @@ def describe_rules(document: "PolicyDocument") -> list[str]:
     for number, rule in enumerate(document.rules, start=1):
         lines = [
             f"Rule {number}: {titles.get(rule.label, rule.label)}  "
-            f"(seen {rule.support} times, {rule.purity:.0%} of the steps here agree)"
+            f"(seen {rule.support} time{'' if rule.support == 1 else 's'}, "
+            f"{rule.purity:.0%} of the steps here agree)"
         ]
         words = [say(document.features[c.feature], c) for c in rule.conditions]
         lines += [f"  {'if' if i == 0 else 'and'} {w}" for i, w in enumerate(words)] or ["  always"]
