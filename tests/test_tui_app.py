@@ -19,7 +19,7 @@ from facilitator.models import Command
 from facilitator.plugins import PluginHost
 from facilitator.recording import load_trajectory
 from facilitator.tui.app import TeachingApp
-from facilitator.tui.contrast import TEXT_COLOURS, contrast
+from facilitator.tui.contrast import BACKGROUNDS, TEXT_COLOURS, contrast
 from facilitator.tui.screens.demonstrate import DemonstrateScreen
 from facilitator.tui.screens.dialogs import ConfirmDialog
 from facilitator.tui.screens.help import HelpScreen
@@ -121,6 +121,16 @@ def test_typing_with_completion_and_choosing_a_player(tmp_path):
             await pilot.press("slash", *"dance", "enter")
             assert "names no behavior" in str(screen.query_one("#proposal").render())
             assert len(demo.steps) == 2
+            # By key: "u" asks which player; Esc cancels, Enter takes the one suggested (the
+            # player beside the robot: Ada, whom it went to).
+            go = app.session.keys["navigate_to_user"]
+            await pilot.press(go)
+            assert "Enter 1 Ada" in str(screen.query_one("#proposal").render())
+            await pilot.press("escape")
+            assert "Cancelled" in str(screen.query_one("#proposal").render())
+            assert len(demo.steps) == 2
+            await pilot.press(go, "enter")
+            assert demo.steps[-1].command == Command(behavior="navigate_to_user", target="p1")
 
     run(scenario())
 
@@ -388,17 +398,26 @@ def test_text_keeps_contrast_in_both_default_themes(tmp_path, theme):
                 )
             variables = app.theme_variables
             background = Color.parse(variables["background"])
-            for name in TEXT_COLOURS:
-                assert contrast(Color.parse(variables[name]), background) >= 4.5, name
-            # The room writes a player's request in the theme's (readable) warning colour.
+            for ground in BACKGROUNDS:  # the screen, tables and dialogs, panels
+                colour = Color.parse(variables[ground])
+                behind = background.blend(colour, colour.a).with_alpha(1.0)
+                for name in TEXT_COLOURS:
+                    assert contrast(Color.parse(variables[name]), behind) >= 4.5, (name, ground)
+            # The room writes a player's request in the theme's (readable) warning colour, and
+            # what the robot cannot see ("occluded") in its (readable) muted colour.
             room = screen.query_one(RoomView)
-            colours = {
-                segment.style.color.triplet.hex
-                for y in range(room.size.height)
-                for segment in room.render_line(y)
-                if "asks" in segment.text
-            }
-            assert colours == {Color.parse(variables["text-warning"]).hex.lower()}
+
+            def colours_of(words: str) -> set[str]:
+                return {
+                    segment.style.color.triplet.hex
+                    for y in range(room.size.height)
+                    for segment in room.render_line(y)
+                    if words in segment.text
+                }
+
+            assert colours_of("asks") == {Color.parse(variables["text-warning"]).hex.lower()}
+            muted = Color.parse(variables["foreground-muted"]).hex.lower()
+            assert colours_of("occluded") == {muted}
 
     run(scenario())
 

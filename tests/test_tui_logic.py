@@ -135,6 +135,20 @@ def test_the_room_fits_any_size(bingo):
         assert all(len(line) == max(10, width) for line in lines)
 
 
+def test_a_crowded_room_keeps_each_request_s_place_in_the_queue(bingo):
+    sim = bingo.simulator()
+    observation = sim.reset(seed=3, players=8)
+    while len(observation.requests) < 3:
+        observation = sim.apply(Command(behavior="call_number")).observation
+    for width in (48, 60):  # four and five cells a player
+        lines = room_text(observation, sim.world, width=width)
+        names = next(i for i, line in enumerate(lines) if "1 M" in line)
+        asks = lines[names + 1]
+        for place, user in enumerate(observation.requests, start=1):
+            column = lines[names].index(f"{user.seat + 1} ")
+            assert asks[column : column + 5].replace(" ", "").startswith(f"ask{place}"), asks
+
+
 # --- recording a demonstration -------------------------------------------------------------
 
 

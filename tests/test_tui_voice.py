@@ -48,11 +48,13 @@ def test_spoken_commands_are_confirmed_before_they_are_sent(tmp_path):
         speak(tmp_path, "joke", "tell a joke"),
     ]
 
+    voice = VoiceInput(wavs)
+
     async def scenario():
         app = TeachingApp(
             "bingo",
             data_root=tmp_path / "data",
-            voice=VoiceInput(wavs),
+            voice=voice,
             options=StartOptions(seed=3, coverage=True, guided=False),
         )
         async with app.run_test(size=(80, 24)) as pilot:
@@ -61,16 +63,23 @@ def test_spoken_commands_are_confirmed_before_they_are_sent(tmp_path):
             assert isinstance(screen, DemonstrateScreen)
             demo = app.session.demonstration
 
-            # "greeting": shown for confirmation while nothing is sent; y sends it.
-            await pilot.press("space")
+            # "greeting": the indicator shows while the robot listens (the voice input is held
+            # busy until it has been checked), then the command waits for confirmation while
+            # nothing is sent; y sends it.
+            indicator = screen.query_one("#voice")
+            assert not indicator.has_class("-listening")
+            with voice._lock:
+                await pilot.press("space")
+                assert indicator.has_class("-listening") and indicator.display
+                assert "listening" in str(indicator.render())
             await heard(pilot)
             dialog = app.screen
-            assert isinstance(dialog, ConfirmDialog)
+            assert isinstance(dialog, ConfirmDialog), str(screen.query_one("#proposal").render())
             assert "“greeting”" in str(dialog.question) and "Greeting" in str(dialog.question)
             assert demo.steps == ()
             await pilot.press("y")
             assert [s.command for s in demo.steps] == [Command(behavior="greeting")]
-            assert not screen.query_one("#voice").has_class("-listening")
+            assert not indicator.has_class("-listening") and not indicator.display
 
             # "go to Ruth", then the answer spoken too: "yes".
             await pilot.press("space")

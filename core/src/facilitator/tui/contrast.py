@@ -1,9 +1,11 @@
-"""Readable colours in every theme: the ``$text-*`` colours the app uses, made to contrast
-with the background at least as much as WCAG's 4.5:1 asks of normal text.
+"""Readable colours in every theme: the text colours the app uses, made to contrast with the
+backgrounds they are drawn on at least as much as WCAG's 4.5:1 asks of normal text.
 
 Textual's light theme draws warnings and successes in shades that reach only about 3.3:1 on
-its background; this moves such a colour towards the theme's foreground until it is readable,
-and leaves colours that already are untouched.
+its background, and its muted foreground (used for "occluded", "no request", hints) about
+4:1; the dark theme's secondary colour reaches 3.4:1 on a panel. This moves such a colour
+towards the theme's foreground until it is readable on the screen's background, on surfaces
+(tables, dialogs) and on panels alike, and leaves colours that already are untouched.
 """
 
 from collections.abc import Mapping
@@ -11,7 +13,16 @@ from collections.abc import Mapping
 from textual.color import Color
 
 #: The theme variables the app writes text in.
-TEXT_COLOURS = ("text-primary", "text-secondary", "text-warning", "text-success", "text-error")
+TEXT_COLOURS = (
+    "foreground-muted",
+    "text-primary",
+    "text-secondary",
+    "text-warning",
+    "text-success",
+    "text-error",
+)
+#: The theme variables text is drawn on: the screen, tables and dialogs, panels.
+BACKGROUNDS = ("background", "surface", "panel")
 MINIMUM = 4.5
 
 
@@ -33,13 +44,17 @@ def contrast(a: Color, b: Color) -> float:
 
 
 def readable(variables: Mapping[str, str], minimum: float = MINIMUM) -> dict[str, str]:
-    """``variables`` with each text colour moved towards the foreground until readable."""
+    """``variables`` with each text colour moved towards the foreground until readable on
+    every one of :data:`BACKGROUNDS`."""
     out = dict(variables)
     try:
         background = Color.parse(variables["background"])
         foreground = Color.parse(variables["foreground"])
-    except (KeyError, Exception):
+        grounds = [Color.parse(variables[name]) for name in BACKGROUNDS]
+    except Exception:  # a theme without these variables (or with odd ones) stays as it is
         return out
+    # A translucent surface is seen over the screen's background.
+    grounds = [background.blend(g, g.a).with_alpha(1.0) for g in grounds]
     for name in TEXT_COLOURS:
         if name not in variables:
             continue
@@ -49,7 +64,7 @@ def readable(variables: Mapping[str, str], minimum: float = MINIMUM) -> dict[str
             continue
         colour = background.blend(colour, colour.a).with_alpha(1.0)
         step = 0
-        while contrast(colour, background) < minimum and step < 20:
+        while min(contrast(colour, g) for g in grounds) < minimum and step < 20:
             colour = colour.blend(foreground, 0.1)
             step += 1
         out[name] = colour.hex

@@ -82,6 +82,14 @@ def _wrap(text: str, width: int, lines: int = 2) -> list[str]:
     return [_fit(line, width) for line in out]
 
 
+def _asks(place: int, width: int) -> str:
+    """A request and its place in the queue, as long as ``width`` allows: the place is kept."""
+    for text in (f"asks {ordinal(place)}", f"ask {place}", f"ask{place}", f"?{place}"):
+        if len(text) <= width:
+            return text
+    return _fit(f"?{place}", width)
+
+
 @dataclass(frozen=True)
 class _Column:
     left: int
@@ -155,8 +163,7 @@ def plan(
         label = _fit(f"{user.seat + 1} {user.name}", c.width)
         grid.put(top, c.left, label, "beside" if beside else "name")
         if user.id in queue:
-            ask = _fit(f"asks {ordinal(queue.index(user.id) + 1)}", c.width)
-            grid.put(top + 1, c.left, ask, "request")
+            grid.put(top + 1, c.left, _asks(queue.index(user.id) + 1, c.width), "request")
         else:
             grid.put(top + 1, c.left, "no request" if c.width >= 10 else "—", "muted")
         seen = user.activity_state
@@ -171,7 +178,7 @@ def plan(
             true = truth[user.id]
             for i, text in enumerate(_wrap(words(true.activity_state), c.width)):
                 grid.put(top + PLAYER_LINES + 1 + i, c.left, text, "truth")
-            view = "in view" if true.visible else "hidden"
+            view = ("in view" if c.width >= 7 else "view") if true.visible else "hidden"
             grid.put(top + PLAYER_LINES + 3, c.left, _fit(view, c.width), "truth")
     return grid.lines()
 
@@ -180,7 +187,7 @@ def legend(has_truth: bool) -> Sequence[str]:
     """What the room's lines mean, for the help screen."""
     out = [
         "number and name: the player (underlined when the robot is beside them)",
-        "asks Nth: pressed the assistance button, Nth in the queue",
+        "asks Nth (or ask N, where room is short): pressed the assistance button, Nth in the queue",
         "state: the player's activity state as the robot observes it",
     ]
     if has_truth:
