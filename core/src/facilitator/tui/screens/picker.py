@@ -30,7 +30,9 @@ class PickerScreen(Screen[None]):
         yield Static("Which activity do you want to teach the robot?", id="intro")
         options = [
             Option(
-                Content.assemble((a.title, "bold"), "\n", (a.summary, "$foreground-muted")),
+                # Italic, not a muted colour: the highlighted option's background is a strong
+                # blue on which muted grey cannot be read.
+                Content.assemble((a.title, "bold"), "\n", (a.summary, "italic")),
                 id=name,
             )
             for name, a in self.activities.items()
