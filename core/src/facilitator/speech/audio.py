@@ -8,6 +8,7 @@ thread and the blocks are handed over through a queue, so whoever decodes them (
 thread) never blocks the audio.
 """
 
+import contextlib
 import math
 import queue
 import threading
@@ -180,8 +181,9 @@ class Microphone:
         try:
             info = self._sd.query_devices(device, kind="input")
         except (ValueError, self._sd.PortAudioError) as exc:
+            what = "no input device found" if device is None else f"device {device!r}: {exc}"
             raise FacilitatorError(
-                f"no microphone: {exc}; plug one in, pick another with --device, or use --wav FILE"
+                f"no microphone: {what}; plug one in, pick another with --device, or use --wav FILE"
             ) from None
         self.name = str(info["name"])
         self.device = device
@@ -232,10 +234,8 @@ class Microphone:
     def stop(self) -> None:
         """End :meth:`blocks` (safe to call from any thread)."""
         self._stopped.set()
-        try:
+        with contextlib.suppress(queue.Full):
             self._queue.put_nowait(None)
-        except queue.Full:
-            pass
 
     def blocks(self) -> Iterator[np.ndarray]:
         """16 kHz blocks of samples as they are recorded, until :meth:`stop`."""

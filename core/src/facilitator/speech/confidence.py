@@ -8,11 +8,14 @@ answer is checked against evidence that does not assume the grammar:
   and how far its phones are from the sentence's (edit distance);
 - how the sentence lines up with the audio: speech swallowed by silence or noise inside or
   around the words, and words stretched or squeezed far beyond a phone's usual length;
-- how loud the speech stands above the background.
+- how loud the speech stands above the background, and how much of it is voiced (a cough or a
+  knock has no pitch);
+- word by word, how much better the phone loop explains each word's frames: a sentence that
+  shares most of its words with a command ("go to the kitchen") fails on the word it does not.
 
-A logistic model turns these into a probability. Its weights, in ``confidence.json`` beside
-this module, were fitted by ``python benchmarks/speech.py --fit`` on espeak-ng voices and
-sentences that the benchmark does not use.
+A small neural network (one hidden layer) turns these into a probability. Its weights, in
+``confidence.json`` beside this module, were fitted by ``python benchmarks/speech.py --fit``
+on espeak-ng voices and sentences that the benchmark does not use.
 """
 
 import functools
@@ -49,17 +52,28 @@ FEATURES = (
     "phone_distance",
     "phone_ratio",
     "loop_gain_per_speech_frame",
+    "worst_word_loop_gain",
+    "mean_word_loop_gain",
+    "voiced_fraction",
 )
 
 MODEL_FILE = Path(__file__).with_name("confidence.json")
 
 
 class ConfidenceModel(FrozenModel):
-    """A fitted logistic model over :data:`FEATURES`, and the threshold chosen with it."""
+    """A fitted model over :data:`FEATURES`, and the threshold chosen with it.
+
+    The standardised features go through one hidden layer of rectified units (``hidden``, one
+    row of weights per unit, and ``hidden_bias``) when there is one, then a logistic output
+    (``weights``, ``bias``). The hidden layer lets the model weigh the evidence differently in
+    noise, where every sentence fits the audio less well, than in a quiet room.
+    """
 
     features: tuple[str, ...]
     mean: tuple[float, ...]
     scale: tuple[float, ...]
+    hidden: tuple[tuple[float, ...], ...] = ()
+    hidden_bias: tuple[float, ...] = ()
     weights: tuple[float, ...]
     bias: float
     threshold: float
@@ -70,6 +84,8 @@ class ConfidenceModel(FrozenModel):
         if np.isnan(values).any():
             return 0.0
         z = (values - np.asarray(self.mean)) / np.asarray(self.scale)
+        if self.hidden:
+            z = np.maximum(0.0, np.asarray(self.hidden) @ z + np.asarray(self.hidden_bias))
         margin = float(np.dot(np.asarray(self.weights), z) + self.bias)
         return 1.0 / (1.0 + math.exp(-max(-50.0, min(50.0, margin))))
 
@@ -143,6 +159,8 @@ class Evidence:
     loop_score: float
     frames: int
     energies: np.ndarray
+    loop_segments: tuple[tuple[int, int, float], ...] = ()  # first frame, last frame, log score
+    voicing: np.ndarray | None = None  # pitch strength of each 10 ms frame (0 to 1)
 
     @property
     def last_word_end(self) -> int | None:
@@ -164,9 +182,15 @@ class Evidence:
                 said = (decoder.lookup_word(seg.word) or "").split()
                 phones += said
                 counts.append(len(said))
-        loop_phones = []
+        loop_phones, loop_segments = [], []
         if loop_hyp is not None:
-            loop_phones = [s.word for s in loop.seg() if s.word not in NON_PHONES]
+            # A downsampled loop scores every ds-th frame; scale to compare with the grammar's.
+            ds = int(loop.config["ds"])
+            for seg in loop.seg():
+                if seg.word not in NON_PHONES:
+                    loop_phones.append(seg.word)
+                if seg.start_frame >= 0:
+                    loop_segments.append((seg.start_frame, seg.end_frame, ds * _log(seg.ascore)))
         return cls(
             words=tuple(words),
             word_phones=tuple(counts),
@@ -177,6 +201,8 @@ class Evidence:
             loop_score=_raw(loop_hyp.score) if loop_hyp is not None else -1e12,
             frames=decoder.n_frames(),
             energies=frame_energies(audio),
+            loop_segments=tuple(loop_segments),
+            voicing=frame_voicing(audio),
         )
 
     def features(self) -> np.ndarray:
@@ -201,6 +227,10 @@ class Evidence:
         total_score = sum(w[3] for w in self.words) / sum(w[2] - w[1] + 1 for w in self.words)
         gain = self.grammar_score - self.loop_score
         sentence = list(self.sentence_phones)
+        word_gains = word_loop_gains(self.words, self.loop_segments) or [-1e3]
+        frames_of = [w[2] - w[1] + 1 for w in self.words]
+        voicing = self.voicing if self.voicing is not None else np.zeros(len(energies))
+        voiced = voicing[first : last + 1][speech[first : last + 1]]  # both are per 10 ms
         return np.array(
             [
                 inner / total,
@@ -217,8 +247,43 @@ class Evidence:
                 edit_distance(list(self.loop_phones), sentence) / max(1, len(sentence)),
                 len(self.loop_phones) / max(1, len(sentence)),
                 gain / total,
+                min(word_gains),
+                float(np.average(word_gains, weights=frames_of)),
+                float(np.mean(voiced > 0.5)) if len(voiced) else 0.0,
             ]
         )
+
+
+def frame_voicing(audio: np.ndarray) -> np.ndarray:
+    """Pitch strength of each 10 ms frame: the highest normalised autocorrelation at a lag of
+    a voice's pitch (60–400 Hz), over a 30 ms window."""
+    hop, size = 16000 // FRAMES_PER_S, 480
+    count = len(audio) // hop
+    if count == 0:
+        return np.zeros(0)
+    padded = np.concatenate([audio.astype(np.float64), np.zeros(size)])
+    index = np.arange(count)[:, None] * hop + np.arange(size)[None, :]
+    windows = padded[index]
+    windows -= windows.mean(axis=1, keepdims=True)
+    spectrum = np.fft.rfft(windows, 2 * size, axis=1)
+    correlation = np.fft.irfft(np.abs(spectrum) ** 2, axis=1)[:, :size]
+    energy = correlation[:, :1] + 1e-9
+    return np.clip(np.max(correlation[:, 40:267], axis=1) / energy[:, 0], 0.0, 1.0)
+
+
+def word_loop_gains(
+    words: tuple[tuple[str, int, int, float], ...], segments: tuple[tuple[int, int, float], ...]
+) -> list[float]:
+    """For each word, its score minus the phone loop's over the same frames, per frame."""
+    gains = []
+    for _, first, last, score in words:
+        loop = 0.0
+        for a, b, seg_score in segments:
+            overlap = min(b, last) - max(a, first) + 1
+            if overlap > 0:
+                loop += seg_score * overlap / (b - a + 1)
+        gains.append((score - loop) * 100 / (last - first + 1))
+    return gains
 
 
 def estimate(evidence: Evidence, model: ConfidenceModel | None = None) -> float:

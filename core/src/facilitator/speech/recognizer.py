@@ -51,7 +51,9 @@ class RecognizerSettings(FrozenModel):
     min_confidence: float | None = Field(default=None, ge=0, le=1)
     endpointer_window: float = Field(default=0.3, gt=0)
     endpointer_ratio: float = Field(default=0.9, gt=0, lt=1)
-    hold_ms: float = Field(default=150.0, ge=0)
+    loop_beam: float = Field(default=1e-20, gt=0, lt=1)
+    loop_downsample: int = Field(default=2, ge=1, le=4)
+    hold_ms: float = Field(default=100.0, ge=0)
     max_utterance_s: float = Field(default=12.0, gt=0)
 
 
@@ -102,7 +104,9 @@ class CommandRecognizer:
             maxhmmpf=-1,
             topn=s.gaussians,
         )
-        self._loop = Decoder(**common)
+        # The phone loop only weighs the sentence against "any sound": a narrow beam on every
+        # second frame halves its cost and changes little in how well it explains the audio.
+        self._loop = Decoder(**common, beam=s.loop_beam, pbeam=s.loop_beam, ds=s.loop_downsample)
         self._loop.add_allphone_file(_LOOP, phone_lm)
         self._loop.activate_search(_LOOP)
         self._added: dict[str, str] = {}
@@ -119,7 +123,7 @@ class CommandRecognizer:
         extra = resolve(grammar.sources, self._lookup, given=self._given, guess=self._guess)
         for word, phones in extra.items():
             if self._added.get(word) != phones:
-                self._decoder.add_word(word, phones, update=False)
+                self._decoder.add_word(self._free_entry(word), phones, update=False)
                 self._added[word] = phones
         try:
             # add_word(update=False) defers rebuilding; adding the grammar rebuilds everything.
@@ -128,6 +132,16 @@ class CommandRecognizer:
             raise FacilitatorError(f"the speech grammar could not be built: {exc}") from None
         self._decoder.activate_search(_SEARCH)
         self.grammar = grammar
+
+    def _free_entry(self, word: str) -> str:
+        """``word``, or its first unused variant ``word(2)``, ``word(3)``… when the dictionary
+        already has it: PocketSphinx refuses to replace an entry, but a grammar listens for
+        every variant of its words, so a given pronunciation is heard beside the dictionary's."""
+        entry, n = word, 1
+        while self._decoder.lookup_word(entry) is not None:
+            n += 1
+            entry = f"{word}({n})"
+        return entry
 
     def _lookup(self, word: str) -> str | None:
         return self._added.get(word) or self._decoder.lookup_word(word)
