@@ -138,7 +138,7 @@ def test_rules_speak_plain_words_with_targets(bingo, games) -> None:
     assert "Rule 1:" in text and "Celebrate" in text
     assert "if the card beside the robot shows bingo: yes" in text
     assert "numbers called since the last joke: more than 14" in text
-    assert "aimed at the player for whom" in text
+    assert "aimed at the player if" in text
 
 
 def test_learner_follows_estimator_conventions_and_checks_its_input(bingo, games) -> None:

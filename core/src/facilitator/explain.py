@@ -142,6 +142,6 @@ def describe_rules(document: "PolicyDocument") -> list[str]:
             if r.label == "yes"
         ]
         if picks:
-            lines.append(f"  aimed at the player for whom {' — or — '.join(picks)}")
+            lines.append(f"  aimed at the player if {' — or — '.join(picks)}")
         out.append("\n".join(lines))
     return out

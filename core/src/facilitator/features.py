@@ -63,13 +63,13 @@ class StateExtractor(ABC):
             for state in (*self.user_states, OCCLUDED)
         )
         return (
-            FeatureSpec(name="requests_help", description="the user asks for assistance"),
+            FeatureSpec(name="requests_help", description="they ask for assistance"),
             FeatureSpec(
                 name="wait_rank",
-                description="the user's place in the queue of requests (1 = waited longest)",
+                description="their place in the queue of requests (1 = waited longest)",
                 kind="count",
             ),
-            FeatureSpec(name="robot_beside", description="the robot is beside the user"),
+            FeatureSpec(name="robot_beside", description="the robot is beside them"),
             *states,
         )
 
