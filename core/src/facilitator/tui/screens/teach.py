@@ -10,6 +10,7 @@ from textual.containers import Vertical, VerticalScroll
 from textual.content import Content
 from textual.screen import Screen
 from textual.widgets import ContentSwitcher, DataTable, Footer, Header, Static
+from textual.worker import get_current_worker
 
 from facilitator.errors import FacilitatorError
 from facilitator.tui.coverage import coverage
@@ -258,7 +259,8 @@ class TeachScreen(Screen[None]):
         except FacilitatorError as exc:
             self.app.call_from_thread(self._status, f"Could not learn: {exc}", True)
             return
-        self.app.call_from_thread(self._learned, policy, path, len(chosen))
+        if not get_current_worker().is_cancelled:
+            self.app.call_from_thread(self._learned, policy, path, len(chosen))
 
     def _learned(self, policy, path, count: int) -> None:
         self.session.policy = policy
@@ -315,7 +317,9 @@ class TeachScreen(Screen[None]):
         tally = system.simulate(
             games=games, players=activity.default_players, seed=EVALUATION_SEED, on_game=progress
         )
-        self.app.call_from_thread(self._evaluated, tally, games)
+        # A newer run (e pressed again) cancelled this one; its result must not overwrite it.
+        if not get_current_worker().is_cancelled:
+            self.app.call_from_thread(self._evaluated, tally, games)
 
     def _evaluated(self, tally, games: int) -> None:
         self.tally = tally
