@@ -25,6 +25,8 @@ def teach(*args: str, stdin=subprocess.DEVNULL) -> subprocess.CompletedProcess:
         (["bingo", "--seed", "-1"], "--seed must be 0 or more"),
         (["bingo", "--players", "3", "--names", "Ada,Bo"], "2 names for --players 3"),
         (["bingo", "--wav", "missing.wav"], "missing.wav: no such recording"),
+        (["bingo", "--pronounce", "siobhan"], "write WORD=PHONES"),
+        (["bingo", "--pronounce", "siobhan=SH Q N"], "unknown phones Q"),
         (["bingo"], "the teaching app needs a terminal"),
     ],
 )

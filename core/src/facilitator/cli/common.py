@@ -19,6 +19,30 @@ def add_activity(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("activity", metavar="ACTIVITY", help="an installed activity, e.g. bingo")
 
 
+def add_pronounce(parser: argparse.ArgumentParser) -> None:
+    """The repeatable ``--pronounce WORD=PHONES`` option of the commands that listen."""
+    parser.add_argument(
+        "--pronounce", action="append", default=[], metavar="WORD=PHONES",
+        help="a pronunciation in ARPAbet phones for a word the dictionary lacks or says "
+        'wrongly, e.g. --pronounce siobhan="SH AH V AO N" (may be repeated)',
+    )  # fmt: skip
+
+
+def pronunciations(pairs: list[str]) -> dict[str, str]:
+    """``["word=PH ONES", ...]`` as a mapping; one clear error for a malformed pair."""
+    from facilitator.speech.pronounce import check_phones
+
+    out: dict[str, str] = {}
+    for pair in pairs:
+        word, sep, phones = pair.partition("=")
+        if not sep or not word.strip() or not phones.strip():
+            raise FacilitatorError(
+                f'--pronounce {pair!r}: write WORD=PHONES, e.g. --pronounce siobhan="SH AH V AO N"'
+            )
+        out[word.strip().lower()] = check_phones(word.strip(), phones)
+    return out
+
+
 def activity(name: str) -> "Activity":
     """The installed activity ``name``, or one clear error."""
     from facilitator.plugins import default_host

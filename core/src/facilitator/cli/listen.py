@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-from facilitator.cli.common import add_activity
+from facilitator.cli.common import add_activity, add_pronounce, pronunciations
 from facilitator.errors import FacilitatorError
 
 
@@ -40,11 +40,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser.add_argument(
         "--seed", type=int, default=0, help="session seed, which names the players (default 0)"
     )
-    parser.add_argument(
-        "--pronounce", action="append", default=[], metavar="WORD=PHONES",
-        help="a pronunciation in ARPAbet phones for a word the dictionary lacks, "
-        'e.g. --pronounce siobhan="SH AH V AO N" (may be repeated)',
-    )  # fmt: skip
+    add_pronounce(parser)
     parser.add_argument(
         "--device", default=None, metavar="DEVICE",
         help="microphone to use: its number or part of its name (default: the system's)",
@@ -54,19 +50,6 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="reject results below this confidence (0 to 1; default: the fitted threshold)",
     )  # fmt: skip
     return parser
-
-
-def pronunciations(pairs: list[str]) -> dict[str, str]:
-    """``["word=PH ONES", ...]`` as a mapping; one clear error for a malformed pair."""
-    out: dict[str, str] = {}
-    for pair in pairs:
-        word, sep, phones = pair.partition("=")
-        if not sep or not word.strip() or not phones.strip():
-            raise FacilitatorError(
-                f'--pronounce {pair!r}: write WORD=PHONES, e.g. --pronounce siobhan="SH AH V AO N"'
-            )
-        out[word.strip().lower()] = phones.strip()
-    return out
 
 
 def session(args: argparse.Namespace):

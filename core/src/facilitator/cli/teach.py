@@ -4,6 +4,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from facilitator.cli.common import add_pronounce, pronunciations
+
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register the command."""
@@ -46,6 +48,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser.add_argument(
         "--device", metavar="MICROPHONE", help="the microphone to listen to (a name or a number)"
     )
+    add_pronounce(parser)
     return parser
 
 
@@ -70,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
         raise FacilitatorError(
             f"--names gives {len(names)} names for --players {args.players}; give one per player"
         )
+    given = pronunciations(args.pronounce)
     for wav in args.wav or ():
         if not wav.is_file():
             raise FacilitatorError(f"{wav}: no such recording; give the path of a WAV file")
@@ -99,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
         args.activity,
         data_root=root,
         options=options,
-        voice=voice_input(args.wav, device=device),
+        voice=voice_input(args.wav, device=device, pronunciations=given),
         host=host,
     )
     app.run()

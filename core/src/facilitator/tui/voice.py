@@ -11,7 +11,7 @@ worker thread. Without a microphone, PortAudio or pocketsphinx it raises one cle
 import threading
 import time
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -29,8 +29,15 @@ SILENCE_S = 10.0
 class VoiceInput:
     """Hears one command at a time, from the microphone or from ``wavs`` in turn."""
 
-    def __init__(self, wavs: Sequence[Path] | None = None, *, device: int | str | None = None):
+    def __init__(
+        self,
+        wavs: Sequence[Path] | None = None,
+        *,
+        device: int | str | None = None,
+        pronunciations: Mapping[str, str] | None = None,
+    ):
         self.wavs = deque(Path(w) for w in wavs or ())
+        self.pronunciations = dict(pronunciations or {})
         self.from_files = bool(self.wavs)
         self.device = device
         self._recognizer: CommandRecognizer | None = None
@@ -57,7 +64,9 @@ class VoiceInput:
 
         players = players_of(users)
         if self._recognizer is None or self._recognizer.repertoire != repertoire:
-            self._recognizer = recognizer_for(repertoire, players)
+            self._recognizer = recognizer_for(
+                repertoire, players, pronunciations=self.pronunciations
+            )
         elif players != self._players:
             self._recognizer.set_players(players)
         self._players = players
@@ -111,7 +120,10 @@ def _first(results: list["SpeechResult"], source: str) -> "SpeechResult":
 
 
 def voice_input(
-    wavs: Sequence[Path] | None = None, *, device: int | str | None = None
+    wavs: Sequence[Path] | None = None,
+    *,
+    device: int | str | None = None,
+    pronunciations: Mapping[str, str] | None = None,
 ) -> VoiceInput:
     """The app's voice input: the recordings given, else the microphone (checked on first use)."""
-    return VoiceInput(wavs, device=device)
+    return VoiceInput(wavs, device=device, pronunciations=pronunciations)
