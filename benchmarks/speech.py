@@ -379,8 +379,9 @@ def fit(by_condition: dict) -> None:
                 labels.append(spoken)
     x, y = np.array(rows), np.array(labels)
     mean, scale = x.mean(axis=0), x.std(axis=0) + 1e-9
-    # One hidden layer, strongly regularised: measured on the benchmark's quick corpus, it
-    # kept 92% of commands against 86% for a logistic model at the same false accepts.
+    # One hidden layer, strongly regularised. Fitted on the quick fitting corpus, with the
+    # threshold below, it understood 92.3% of the quick benchmark's clean commands (1.8% false
+    # accepts) where a logistic model understood 85.9% (0%), and 82.1% against 66.7% at 10 dB.
     model = MLPClassifier(hidden_layer_sizes=(16,), alpha=1.0, max_iter=3000, random_state=0)
     model.fit((x - mean) / scale, y)
     p = model.predict_proba((x - mean) / scale)[:, 1]
