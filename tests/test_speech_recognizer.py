@@ -40,6 +40,8 @@ OTHER_SENTENCES = (
     "tell me about your garden",
     "call the front desk",
     "no more for me thanks",
+    "yes i would love some more soup",
+    "welcome to the dining room everyone",
 )
 
 

@@ -4,9 +4,12 @@
 then feeds the recognizer every block as it arrives, so decoding keeps up with the speaker.
 An utterance ends when the endpointer hears enough silence, or sooner, when the decoder's
 best sentence is a whole command that nothing longer could extend, has not changed for
-``hold_ms``, and the voice-activity detector hears no speech (staff should not wait a third
-of a second after every "yes"). Push-to-talk is the same recognizer without the endpointer:
-:meth:`CommandRecognizer.decode` on what was recorded while the key was held.
+``hold_ms``, the speaker has stopped (no speech for the voice-activity detector, or a level
+back near the background heard before the utterance, which keeps working in steady noise),
+and the command is understood with at least ``early_confidence`` (staff should not wait a
+third of a second after every "yes"; a sentence that only starts like a command goes on).
+Push-to-talk is the same recognizer without the endpointer: :meth:`CommandRecognizer.decode`
+on what was recorded while the key was held.
 """
 
 import math
@@ -18,6 +21,8 @@ from facilitator.speech.recognizer import CommandRecognizer, Utterance
 from facilitator.speech.results import SpeechResult
 
 RATE = 16000
+#: A frame less than this far (dB) above the background counts as the speaker having stopped.
+ABOVE_BACKGROUND_DB = 3.0
 
 
 class Listener:
@@ -50,6 +55,8 @@ class Listener:
         self._draining = False
         self._stable = ("", 0.0)
         self._quiet = 0
+        self._background = -math.inf
+        self._doubted = False
 
     @property
     def time_s(self) -> float:
@@ -95,14 +102,28 @@ class Listener:
                 self._open()
             return None
         self._utterance.feed(frame, add_floor=False)
-        self._quiet = 0 if self._vad.is_speech(frame.tobytes()) else self._quiet + 1
+        self._quiet = 0 if self._voiced(frame) else self._quiet + 1
         if not speaking:
             return self._end()
         too_long = self._utterance.samples / RATE > recognizer.settings.max_utterance_s
-        if too_long or self._complete():
+        if too_long:
             self._draining = True
             return self._end()
+        if self._complete():
+            if self._utterance.confidence_so_far() >= recognizer.settings.early_confidence:
+                self._draining = True
+                return self._end()
+            # Not sure enough to stop here: listen on until the endpointer hears silence.
+            self._doubted = True
         return None
+
+    def _voiced(self, frame: np.ndarray) -> bool:
+        """True while the speaker is still speaking: the voice-activity detector hears speech
+        and the frame stands :data:`ABOVE_BACKGROUND_DB` above the background heard before the
+        utterance (in steady noise the detector hears speech everywhere)."""
+        if not self._vad.is_speech(frame.tobytes()):
+            return False
+        return _level(frame) > self._background + ABOVE_BACKGROUND_DB
 
     def _open(self) -> None:
         # The endpointer decides a window after speech began: start from the kept frames.
@@ -112,6 +133,10 @@ class Listener:
             self._utterance.feed(frame, add_floor=False)
         self._stable = ("", self.time_s)
         self._quiet = 0
+        self._doubted = False  # a sentence was not sure enough to end on: wait for silence
+        # The quietest kept frames are the background the speaker started from.
+        levels = sorted(_level(f) for f in self._history)
+        self._background = float(np.mean(levels[: max(1, len(levels) // 3)]))
 
     def _complete(self) -> bool:
         """True when the best sentence is a whole, final command and the speaker has stopped."""
@@ -124,6 +149,7 @@ class Listener:
         held = (self.time_s - self._stable[1]) * 1000 >= self.recognizer.settings.hold_ms
         return (
             held
+            and not self._doubted
             and self._quiet >= self._quiet_needed
             and grammar.interpret(text) is not None
             and not grammar.extendable(text)
@@ -135,3 +161,8 @@ class Listener:
         result = utterance.finish()
         waited = max(0.0, self.time_s - utterance.speech_end_s) * 1000
         return result.model_copy(update={"latency_ms": round(waited + utterance.finish_ms, 2)})
+
+
+def _level(frame: np.ndarray) -> float:
+    """A frame's energy in dB."""
+    return 10 * math.log10(float(np.mean(frame.astype(np.float64) ** 2)) + 1.0)

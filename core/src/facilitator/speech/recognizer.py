@@ -38,7 +38,10 @@ _LOOP = "phones"
 class RecognizerSettings(FrozenModel):
     """How the recognizer decodes, rejects and finds the ends of utterances.
 
-    ``min_confidence`` defaults to the threshold fitted with the confidence model.
+    ``min_confidence`` defaults to the threshold fitted with the confidence model. A live
+    utterance ends before the endpointer hears silence only when its sentence is a command
+    understood with at least ``early_confidence`` (a sentence that merely *starts* like one,
+    "yes please, a little more soup", must not end early as "yes").
     ``noise_floor`` is the standard deviation (in 16-bit sample units, about -61 dBFS) of
     the faint noise added to every input: digital silence (synthesised or edited audio)
     makes the model's noise estimate collapse and the first word vanish into silence.
@@ -54,6 +57,7 @@ class RecognizerSettings(FrozenModel):
     loop_beam: float = Field(default=1e-20, gt=0, lt=1)
     loop_downsample: int = Field(default=2, ge=1, le=4)
     hold_ms: float = Field(default=100.0, ge=0)
+    early_confidence: float = Field(default=0.95, ge=0, le=1)
     max_utterance_s: float = Field(default=12.0, gt=0)
 
 
@@ -215,6 +219,19 @@ class Utterance:
         """The best sentence so far (may be incomplete)."""
         hyp = self._decoder.hyp()
         return hyp.hypstr if hyp is not None else ""
+
+    def confidence_so_far(self) -> float:
+        """The confidence of the best sentence so far, without ending the utterance (0 when
+        it is no sentence of the grammar)."""
+        started = time.thread_time()
+        text = self.partial()
+        score = 0.0
+        if text and self._recognizer.grammar.interpret(text) is not None:
+            audio = np.concatenate(self._audio) if self._audio else np.zeros(0, np.int16)
+            evidence = confidence.Evidence.gather(self._decoder, self._loop, audio)
+            score = confidence.estimate(evidence)
+        self._cpu += time.thread_time() - started
+        return score
 
     def finish(self) -> SpeechResult:
         """End the utterance and say what it was."""
