@@ -173,7 +173,7 @@ class Microphone:
 
     Use as a context manager; :meth:`blocks` yields until :meth:`stop` is called (from any
     thread). PortAudio delivers audio in its own thread; blocks wait in a bounded queue so a
-    slow consumer loses the oldest audio rather than stalling the device.
+    slow consumer drops blocks (counted in ``dropped``) rather than stalling the device.
     """
 
     def __init__(self, device: int | str | None = None, *, block_ms: int = 30) -> None:
