@@ -200,23 +200,22 @@ def mix(clean: np.ndarray, snr: float | None, seed: int) -> tuple[np.ndarray, fl
 def run_items(job: tuple[list[Item], float | None, str, bool]) -> list[dict]:
     """Decode ``items`` in one condition through the listener; one record per item."""
     from facilitator.plugins import default_host
+    from facilitator.speech import confidence
     from facilitator.speech.listening import Listener
     from facilitator.speech.recognizer import CommandRecognizer, RecognizerSettings
 
     items, snr, cache, fit = job
-    if fit:  # fitting needs only the evidence; the shipped model may be for other features
-        from facilitator.speech import confidence
-
-        confidence.load_model = lambda path=None: confidence.UNFITTED
     recognizers = {}
     captured: list = []
     records = []
     for item in items:
         if item.activity not in recognizers:
             activity = default_host().activity(item.activity)
+            # Fitting needs only the evidence; the shipped model may be for other features.
             settings = RecognizerSettings(min_confidence=0.0) if fit else None
+            model = confidence.UNFITTED if fit else None
             recognizers[item.activity] = CommandRecognizer(
-                activity.repertoire(), session_players(activity), settings=settings
+                activity.repertoire(), session_players(activity), settings=settings, model=model
             )
             recognizers[item.activity].observer = lambda r, e: captured.append((r, e))
         recognizer = recognizers[item.activity]

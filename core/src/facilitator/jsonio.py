@@ -134,6 +134,19 @@ def json_error_position(data: bytes | str) -> tuple[int, int, str] | None:
     return None
 
 
+def read_bytes(path: Path, what: str) -> bytes:
+    """The bytes of ``path``, or one ``DataFileError`` line saying what went wrong and what
+    to give instead (``what`` names it with its article: "a policy file")."""
+    try:
+        return Path(path).read_bytes()
+    except FileNotFoundError:
+        raise DataFileError(f"{path}: not found; give the path of {what}") from None
+    except IsADirectoryError:
+        raise DataFileError(f"{path}: is a folder; give the path of {what}") from None
+    except OSError as exc:
+        raise DataFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
+
+
 @overload
 def read_json_model(path: Path, adapter_or_model: type[ModelT], what: str) -> ModelT: ...
 
@@ -150,14 +163,7 @@ def read_json_model(path: Path, adapter_or_model: Any, what: str) -> Any:
     or ``<path>: <field path>: <message>``.
     """
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise DataFileError(f"{path}: not found; give the path of a {what} file") from None
-    except IsADirectoryError:
-        raise DataFileError(f"{path}: is a folder; give the path of a {what} file") from None
-    except OSError as exc:
-        raise DataFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    data = read_bytes(path, f"a {what} file")
     if not data.strip():
         raise DataFileError(f"{path}: empty file; expected a {what} file")
     is_model = isinstance(adapter_or_model, type) and issubclass(adapter_or_model, BaseModel)

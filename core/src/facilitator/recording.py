@@ -34,6 +34,7 @@ from facilitator.jsonio import (
     describe_validation_error,
     fsync_folder,
     json_error_position,
+    read_bytes,
 )
 from facilitator.models import Command, Observation
 from facilitator.models.trajectory import (
@@ -127,17 +128,6 @@ class _Contents:
     cut_line: int | None = None
 
 
-def _read_bytes(path: Path) -> bytes:
-    try:
-        return path.read_bytes()
-    except FileNotFoundError:
-        raise DataFileError(f"{path}: not found; give the path of a trajectory file") from None
-    except IsADirectoryError:
-        raise DataFileError(f"{path}: is a folder; give the path of a trajectory file") from None
-    except OSError as exc:
-        raise DataFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
-
-
 def _split_lines(data: bytes) -> list[tuple[int, bytes, int, bool]]:
     """(line number, text, end offset, terminated) of every line of ``data``."""
     lines = []
@@ -201,7 +191,9 @@ def _observation_type_of(path: Path, header: TrajectoryHeader) -> type[Observati
 def _read_contents(path: Path, observation_type: type[Observation] | None) -> _Contents:
     """Validate the whole file line by line; a cut-short last line is noted, not an error."""
     path = Path(path)
-    lines = [line for line in _split_lines(_read_bytes(path)) if line[1].strip()]
+    lines = [
+        line for line in _split_lines(read_bytes(path, "a trajectory file")) if line[1].strip()
+    ]
     if not lines:
         raise DataFileError(f"{path}: empty file; a trajectory file starts with its header line")
     number, text, end, terminated = lines[0]

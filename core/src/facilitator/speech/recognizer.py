@@ -87,10 +87,13 @@ class CommandRecognizer:
         settings: RecognizerSettings | None = None,
         pronunciations: Mapping[str, str] | None = None,
         guess: Callable[[str], str | None] | None = espeak_phones,
+        model: confidence.ConfidenceModel | None = None,
     ) -> None:
         from pocketsphinx import Decoder
 
         self.settings = settings or RecognizerSettings()
+        #: The confidence model; the one shipped with the package unless another is given.
+        self.model = model or confidence.load_model()
         self.repertoire = repertoire
         self._given = dict(pronunciations or {})
         self._guess = guess
@@ -160,7 +163,7 @@ class CommandRecognizer:
     def min_confidence(self) -> float:
         """Results below this confidence are "not understood"."""
         chosen = self.settings.min_confidence
-        return confidence.load_model().threshold if chosen is None else chosen
+        return self.model.threshold if chosen is None else chosen
 
     def begin(self, *, start_s: float = 0.0, source: str | None = None) -> "Utterance":
         """Start an utterance; feed it audio and finish it (one at a time per recognizer)."""
@@ -229,7 +232,7 @@ class Utterance:
         if text and self._recognizer.grammar.interpret(text) is not None:
             audio = np.concatenate(self._audio) if self._audio else np.zeros(0, np.int16)
             evidence = confidence.Evidence.gather(self._decoder, self._loop, audio)
-            score = confidence.estimate(evidence)
+            score = confidence.estimate(evidence, self._recognizer.model)
         self._cpu += time.thread_time() - started
         return score
 
@@ -243,7 +246,9 @@ class Utterance:
         text = heard.hypstr if heard is not None else ""
         meaning = self._recognizer.grammar.interpret(text) if text else None
         evidence = confidence.Evidence.gather(self._decoder, self._loop, audio)
-        score = confidence.estimate(evidence) if meaning is not None else 0.0
+        score = 0.0
+        if meaning is not None:
+            score = confidence.estimate(evidence, self._recognizer.model)
         understood = meaning is not None and score >= self._recognizer.min_confidence
         if evidence.last_word_end is not None:
             self.speech_end_s = self.start_s + evidence.last_word_end / confidence.FRAMES_PER_S

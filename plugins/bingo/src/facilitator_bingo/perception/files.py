@@ -9,6 +9,7 @@ import cv2
 import numpy as np
 
 from facilitator.errors import DataFileError
+from facilitator.jsonio import read_bytes
 from facilitator.perception import check_frame
 
 
@@ -40,14 +41,7 @@ def load_frame(path: Path, *, ir: bool = False) -> np.ndarray:
     """An image file as a BGR frame (or a grey one for ``ir``); one clear error otherwise."""
     path = Path(path)
     what = "an IR frame" if ir else "a camera frame"
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise DataFileError(f"{path}: not found; give the path of {what} image") from None
-    except IsADirectoryError:
-        raise DataFileError(f"{path}: is a folder; give the path of {what} image") from None
-    except OSError as exc:
-        raise DataFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    data = read_bytes(path, f"{what} image")
     if not data:
         raise DataFileError(f"{path}: empty file; expected {what} image (PNG or JPEG)")
     buffer = np.frombuffer(data, dtype=np.uint8)
