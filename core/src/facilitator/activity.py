@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, ClassVar
 from facilitator.features import StateExtractor
 
 if TYPE_CHECKING:
+    from facilitator.memory import RobotMemory
     from facilitator.perception import Perception
 from facilitator.models import (
     Command,
@@ -163,4 +164,9 @@ class Activity(ABC):
     def perception(self) -> "Perception | None":
         """The activity's perception hooks for real sensors (see :mod:`facilitator.perception`),
         or None if it has none yet."""
+        return None
+
+    def robot_memory(self) -> "RobotMemory | None":
+        """What the robot remembers of its own actions when it runs the activity on sensors
+        (see :mod:`facilitator.memory`), or None if the activity cannot run on a robot yet."""
         return None

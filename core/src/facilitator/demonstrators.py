@@ -12,6 +12,7 @@ from typing import Protocol
 import numpy as np
 
 from facilitator.activity import Activity
+from facilitator.interaction import Episode
 from facilitator.models import Command, Observation, Step, Trajectory, TrajectoryHeader
 
 
@@ -70,13 +71,13 @@ def demonstrate(
     coverage: bool = False,
 ) -> Trajectory:
     """Play one whole game in the simulator with ``demonstrator`` giving every command."""
-    simulator = activity.simulator()
-    observation = simulator.reset(seed=seed, players=players, names=names, coverage=coverage)
-    steps: list[Step] = []
-    while not simulator.world.done:
-        command = demonstrator.decide(observation)
-        steps.append(Step(index=len(steps), observation=observation, command=command))
-        observation = simulator.apply(command).observation
+    episode = Episode.simulated(
+        activity, seed=seed, players=players, names=names, coverage=coverage
+    )
+    steps = [
+        Step(index=turn.index, observation=turn.observation, command=turn.command)
+        for turn in episode.play(demonstrator.decide)
+    ]
     header = TrajectoryHeader(
         activity=activity.name,
         plugin_version=activity.version,

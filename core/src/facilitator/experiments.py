@@ -17,9 +17,10 @@ from typing import Literal
 
 from facilitator.activity import Activity
 from facilitator.demonstrators import ScriptedDemonstrator, demonstrate
-from facilitator.interaction import InteractionSystem, TableLine
+from facilitator.interaction import InteractionSystem
 from facilitator.models import Command, FrozenModel, Observation, Trajectory
 from facilitator.policy import Policy
+from facilitator.tally import TableLine
 
 #: Names of the five Scenario 2 demonstrators.
 DEMONSTRATORS = ("Alice", "Bilal", "Chen", "Dana", "Emeka")

@@ -25,7 +25,7 @@ import numpy as np
 from pydantic import Field, SerializeAsAny
 
 from facilitator.errors import FacilitatorError
-from facilitator.models import OCCLUDED, FrozenModel, Observation
+from facilitator.models import OCCLUDED, FrozenModel, Observation, WorldState
 
 #: A camera frame: ``uint8`` of shape (height, width, 3) in BGR order; an IR frame may also be
 #: (height, width).
@@ -143,6 +143,24 @@ class IdentityRecognizer(Protocol):
         ...
 
 
+@runtime_checkable
+class RoomRenderer(Protocol):
+    """Renders what the robot's cameras would see of a simulated world.
+
+    It is how the robot side is tested without a room: the simulator plays the players, this
+    draws their materials and requests as camera and IR frames, and the robot stack under test
+    receives only those frames. Each call draws a new frame (a new pose, light and noise).
+    """
+
+    def camera(self, world: WorldState, rng: np.random.Generator) -> Frame:
+        """The frame of the robot's camera: the material of the user it stands beside, if any."""
+        ...
+
+    def ir(self, world: WorldState, rng: np.random.Generator) -> Frame:
+        """The frame of the IR camera behind the robot, with every request that is signalled."""
+        ...
+
+
 class Perception(ABC):
     """An activity's perception hooks on real sensors."""
 
@@ -173,6 +191,14 @@ class Perception(ABC):
 
     def identity_recognizer(self) -> IdentityRecognizer | None:
         """A recognizer of players' faces, or None: materials and seats identify players."""
+        return None
+
+    def room_renderer(self, *, players: int) -> RoomRenderer | None:
+        """What the robot's cameras would see of a simulated room of ``players`` players.
+
+        None when the activity cannot draw its materials; its robot side then cannot be run in
+        the simulated test room (``facilitator run ... --room sim``).
+        """
         return None
 
     @abstractmethod

@@ -10,15 +10,35 @@ import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib.metadata import entry_points
+from typing import TYPE_CHECKING
 
 import pluggy
 
-from facilitator import hookspecs
+from facilitator import builtin, hookspecs
 from facilitator.activity import Activity
 from facilitator.errors import FacilitatorError, UnknownActivityError
 
+if TYPE_CHECKING:
+    from facilitator.cli.commands import CommandModule
+    from facilitator.robot import RobotFactory
+
 ENTRY_POINT_GROUP = "facilitator"
 BLOCK_ENV = "FACILITATOR_BLOCK_PLUGINS"
+
+
+@dataclass(frozen=True)
+class BackendEntry:
+    """A registered robot backend: its factory and the plugin that supplies it."""
+
+    name: str
+    factory: "RobotFactory"
+    plugin: str
+
+    @property
+    def summary(self) -> str:
+        """The first line of the factory's docstring."""
+        doc = (getattr(self.factory, "__doc__", None) or "").strip()
+        return doc.splitlines()[0] if doc else ""
 
 
 @dataclass(frozen=True)
@@ -35,6 +55,8 @@ class PluginHost:
     def __init__(self, *, load_entry_points: bool = True) -> None:
         self._pm = pluggy.PluginManager(hookspecs.PROJECT)
         self._pm.add_hookspecs(hookspecs)
+        # Built-in features are a plugin like any other (the simulator backend).
+        self._pm.register(builtin, name="builtin")
         self._load_entry_points = load_entry_points
         self._loaded = False
         self._failures: list[PluginFailure] = []
@@ -44,7 +66,8 @@ class PluginHost:
         self._backend_failures: list[PluginFailure] = []
         self._panel_failures: list[PluginFailure] = []
         self._activities: dict[str, Activity] | None = None
-        self._backends: dict[str, Callable[[], object]] | None = None
+        self._backends: dict[str, BackendEntry] | None = None
+        self._commands: list[CommandModule] | None = None
         self._panels: dict[str, Callable[[], object]] | None = None
 
     def register(self, plugin: object, name: str | None = None) -> None:
@@ -53,6 +76,7 @@ class PluginHost:
         self._activities = None
         self._backends = None
         self._panels = None
+        self._commands = None
 
     def _ensure_loaded(self) -> None:
         if self._loaded:
@@ -127,24 +151,52 @@ class PluginHost:
             "install its plugin or run 'facilitator activities'"
         )
 
-    def robot_backends(self) -> dict[str, Callable[[], object]]:
-        """Robot backend factories registered by plugins, by name."""
+    def robot_backends(self) -> dict[str, BackendEntry]:
+        """Robot backends registered by plugins (the simulator built in), by name."""
         self._ensure_loaded()
         if self._backends is None:
-            found: dict[str, Callable[[], object]] = {}
+            found: dict[str, BackendEntry] = {}
             failed: list[PluginFailure] = []
-
-            def register(name: str, factory: Callable[[], object]) -> None:
-                found[name] = factory
-
             # One plugin at a time, as for activities, so one broken backend spares the others.
             for impl in self._pm.hook.facilitator_register_robot_backends.get_hookimpls():
+                mine = _BackendRegistry(impl.plugin_name, taken=found)
                 try:
-                    impl.function(register=register)
+                    impl.function(register=mine.register)
                 except Exception as exc:
                     failed.append(PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}"))
+                found.update(mine.entries)
             self._backends, self._backend_failures = found, failed
         return dict(self._backends)
+
+    def robot_backend(self, name: str) -> BackendEntry:
+        """The robot backend called ``name``, or one clear error naming the installed ones."""
+        backends = self.robot_backends()
+        if name in backends:
+            return backends[name]
+        known = ", ".join(sorted(backends)) or "none"
+        hint = (
+            "; install facilitator-hardware for robot backends"
+            if set(backends) <= {"simulator"}
+            else ""
+        )
+        raise FacilitatorError(
+            f"unknown robot {name!r} (installed: {known}){hint}; run 'facilitator robots'"
+        )
+
+    def commands(self) -> list["CommandModule"]:
+        """Sub-command modules plugins add to the command line."""
+        self._ensure_loaded()
+        if self._commands is None:
+            found: list[CommandModule] = []
+            for impl in self._pm.hook.facilitator_register_commands.get_hookimpls():
+                try:
+                    impl.function(register=found.append)
+                except Exception as exc:
+                    self._failures.append(
+                        PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}")
+                    )
+            self._commands = found
+        return list(self._commands)
 
     def panels(self) -> dict[str, Callable[[], object]]:
         """Teaching-app panel factories by activity name (see ``facilitator_register_panels``).
@@ -168,6 +220,25 @@ class PluginHost:
                     failed.append(PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}"))
             self._panels, self._panel_failures = found, failed
         return dict(self._panels)
+
+
+class _BackendRegistry:
+    """The backends one plugin registers; a name another plugin took is refused."""
+
+    def __init__(self, plugin: str, *, taken: dict[str, BackendEntry]) -> None:
+        self.plugin = plugin
+        self.taken = taken
+        self.entries: dict[str, BackendEntry] = {}
+
+    def register(self, name: str, factory: "RobotFactory") -> None:
+        if not callable(factory):
+            raise TypeError(f"the robot backend {name!r} is not callable")
+        owner = self.taken.get(name) or self.entries.get(name)
+        if owner is not None:
+            raise FacilitatorError(
+                f"robot backend {name!r} is already supplied by plugin {owner.plugin!r}"
+            )
+        self.entries[name] = BackendEntry(name, factory, self.plugin)
 
 
 _default_host: PluginHost | None = None

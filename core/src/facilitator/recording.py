@@ -301,7 +301,9 @@ def load_trajectories(
 
 
 def _line(model: Step | TrajectoryHeader | Undo | TrajectoryEnd) -> bytes:
-    return model.model_dump_json().encode() + b"\n"
+    # A step staff did not override is written as before overrides existed.
+    exclude = {"override"} if isinstance(model, Step) and not model.override else None
+    return model.model_dump_json(exclude=exclude).encode() + b"\n"
 
 
 def save_trajectory(path: Path, trajectory: Trajectory, *, overwrite: bool = False) -> None:
@@ -416,8 +418,11 @@ class TrajectoryWriter:
 
     # -- recording
 
-    def append(self, observation: Observation, command: Command) -> Step:
-        """Record that ``command`` was given on seeing ``observation``; on disk on return."""
+    def append(self, observation: Observation, command: Command, *, override: bool = False) -> Step:
+        """Record that ``command`` was given on seeing ``observation``; on disk on return.
+
+        ``override`` marks a command staff gave instead of the policy's on a robot.
+        """
         self._check_open("append a step")
         if not isinstance(observation, self._observation_type or Observation):
             expected = (self._observation_type or Observation).__name__
@@ -430,7 +435,9 @@ class TrajectoryWriter:
                 f"{self._path}: the observation has {len(observation.users)} users, the "
                 f"header says {self._header.players} players"
             )
-        step = Step(index=len(self._steps), observation=observation, command=command)
+        step = Step(
+            index=len(self._steps), observation=observation, command=command, override=override
+        )
         self._write(_line(step))
         self._steps.append(step)
         if self._observation_type is None:

@@ -18,6 +18,7 @@ from pydantic import ValidationError
 from facilitator.activity import Activity, Simulator, StateLabel, StepResult, TableRow
 from facilitator.errors import FacilitatorError
 from facilitator.features import FeatureSpec, StateExtractor
+from facilitator.interaction import Episode
 from facilitator.jsonio import describe_validation_error
 from facilitator.models import Command, Observation, Repertoire, WorldState
 
@@ -266,8 +267,10 @@ def _play(
     game = _Game(where=f"{kind} seed {seed}, {_players(players)}{where_suffix}")
     call = f"reset(seed={seed}, players={players}{', coverage=True' if coverage else ''})"
     try:
-        observation = simulator.reset(seed=seed, players=players, coverage=coverage)
-        world = simulator.world
+        episode = Episode.simulated(
+            activity, seed=seed, players=players, coverage=coverage, simulator=simulator
+        )
+        observation, world = episode.observation, simulator.world
     except Exception as exc:
         problems.raised("reset", game.where, call, exc)
         game.broke = True
@@ -280,6 +283,19 @@ def _play(
         )
         game.broke = True
         return game
+
+    def decide(observation: Observation) -> Command:
+        where = f"{game.where}, step {len(game.commands)}"
+        try:
+            command = activity.instructed(observation)
+        except Exception as exc:
+            problems.raised("instructed", where, "instructed(observation)", exc)
+            raise _Broken from None
+        _check_command(context, observation, command, where, game)
+        game.commands.append(command)
+        return command
+
+    turns = episode.play(decide, max_steps=context.max_steps)
     while True:
         game.observations.append(observation)
         game.worlds.append(world)
@@ -290,29 +306,31 @@ def _play(
         if world.done:
             game.ended = True
             return game
-        if len(game.commands) >= context.max_steps:
-            problems.add(
-                "endless", f"{game.where}: the game did not end within {context.max_steps} steps"
-            )
-            return game
         try:
-            command = activity.instructed(observation)
+            turn = next(turns, None)
+        except _Broken:
+            game.broke = True
+            return game
         except Exception as exc:
-            problems.raised("instructed", where, "instructed(observation)", exc)
+            problems.raised("apply", where, f"apply({game.commands[-1]})", exc)
             game.broke = True
             return game
-        _check_command(context, observation, command, where, game)
-        game.commands.append(command)
-        try:
-            result = simulator.apply(command)
-        except Exception as exc:
-            problems.raised("apply", where, f"apply({command})", exc)
+        if turn is None:
+            if episode.capped:
+                problems.add(
+                    "endless",
+                    f"{game.where}: the game did not end within {context.max_steps} steps",
+                )
+            return game  # otherwise the observation said done when the world did not
+        if not _check_result(context, simulator, turn.outcome, where):
             game.broke = True
             return game
-        if not _check_result(context, simulator, result, where):
-            game.broke = True
-            return game
-        observation, world = result.observation, result.world
+        assert isinstance(turn.outcome, StepResult)
+        observation, world = turn.outcome.observation, turn.outcome.world
+
+
+class _Broken(Exception):
+    """The game cannot go on; the problem is already reported."""
 
 
 def _check_observation(

@@ -35,6 +35,7 @@ def run(args: argparse.Namespace) -> int:
     from facilitator.cli.common import activity, players
     from facilitator.demonstrators import ScriptedDemonstrator
     from facilitator.errors import FacilitatorError
+    from facilitator.interaction import Episode
     from facilitator.models import TrajectoryHeader
     from facilitator.recording import TrajectoryWriter
 
@@ -50,8 +51,7 @@ def run(args: argparse.Namespace) -> int:
     demonstrator = ScriptedDemonstrator(
         chosen, name=args.name, seed=args.seed, mistake_rate=args.mistakes
     )
-    simulator = chosen.simulator()
-    observation = simulator.reset(seed=args.seed, players=count, coverage=args.coverage)
+    episode = Episode.simulated(chosen, seed=args.seed, players=count, coverage=args.coverage)
     header = TrajectoryHeader(
         activity=chosen.name,
         plugin_version=chosen.version,
@@ -61,10 +61,11 @@ def run(args: argparse.Namespace) -> int:
         coverage=args.coverage,
     )
     with TrajectoryWriter.create(args.output, header) as writer:
-        while not simulator.world.done:
-            command = demonstrator.decide(observation)
-            writer.append(observation, command)
-            observation = simulator.apply(command).observation
+        # Each step reaches the disk before it is performed, as in the teaching app.
+        for _ in episode.play(
+            demonstrator.decide, before=lambda seen, choice: writer.append(seen, choice.command)
+        ):
+            pass
         steps = len(writer.steps)
     print(
         f"recorded {steps} steps of {chosen.title} ({count} players, seed {args.seed}) "

@@ -26,6 +26,8 @@ COMMANDS = (
     "cards",
     "perceive",
     "listen",
+    "robots",
+    "run",
 )
 
 
@@ -42,6 +44,11 @@ def build_parser() -> argparse.ArgumentParser:
         module = importlib.import_module(f"facilitator.cli.{name}")
         command = module.add_parser(sub)
         command.set_defaults(run=module.run)
+    from facilitator.plugins import default_host
+
+    for plugin_command in default_host().commands():
+        command = plugin_command.add_parser(sub)
+        command.set_defaults(run=plugin_command.run)
     return parser
 
 

@@ -38,13 +38,18 @@ class TrajectoryHeader(FrozenModel):
 
 
 class Step(FrozenModel):
-    """One demonstrated step: the observation the demonstrator saw and the command given."""
+    """One demonstrated step: the observation the demonstrator saw and the command given.
+
+    ``override`` marks a step of a robot session where staff replaced the policy's command:
+    a correction made on the robot, which ``facilitator learn`` learns from like any step.
+    """
 
     kind: Literal["step"] = "step"
     index: int = Field(ge=0)
     # An activity's observation subclass must keep its own fields when the step is written.
     observation: SerializeAsAny[Observation]
     command: Command
+    override: bool = False
 
 
 class Undo(FrozenModel):

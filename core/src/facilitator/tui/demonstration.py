@@ -12,6 +12,7 @@ from pathlib import Path
 
 from facilitator.activity import Activity, StepResult
 from facilitator.errors import FacilitatorError
+from facilitator.interaction import Episode
 from facilitator.models import (
     Command,
     Event,
@@ -58,7 +59,7 @@ class Demonstration:
         self.settings = settings
         self.repertoire = activity.repertoire()
         self.simulator = activity.simulator()
-        self.observation: Observation = self._reset()
+        self.episode = self._reset()
         self.log: list[LogEntry] = []
         self._writer: TrajectoryWriter | None = None
         self._finished: Trajectory | None = None
@@ -89,18 +90,20 @@ class Demonstration:
         demo._writer = writer
         return demo
 
-    def _reset(self) -> Observation:
+    def _reset(self) -> Episode:
         s = self.settings
-        return self.simulator.reset(
+        return Episode.simulated(
+            self.activity,
             seed=s.seed,
             players=s.players,
             names=list(s.names) if s.names else None,
             coverage=s.coverage,
+            simulator=self.simulator,
         )
 
     def _replay(self, steps: Sequence[Step]) -> None:
         """Rebuild the game from recorded steps, checking the simulator still agrees."""
-        self.observation = self._reset()
+        self.episode = self._reset()
         self.log = []
         for step in steps:
             if step.observation != self.observation:
@@ -108,11 +111,15 @@ class Demonstration:
                     f"step {step.index}: the simulator no longer shows what was recorded (the "
                     f"{self.activity.name} plugin changed since); start a new demonstration"
                 )
-            result = self.simulator.apply(step.command)
-            self.log.append(LogEntry(step.index, step.command, result.events))
-            self.observation = result.observation
+            turn = self.episode.step(step.command)
+            self.log.append(LogEntry(step.index, step.command, turn.outcome.events))
 
     # --- state ------------------------------------------------------------------------------
+
+    @property
+    def observation(self) -> Observation:
+        """What the robot observes now."""
+        return self.episode.observation
 
     @property
     def world(self) -> WorldState:
@@ -188,12 +195,12 @@ class Demonstration:
         writer = self._open_writer()
         step = writer.append(self.observation, command)
         try:
-            result = self.simulator.apply(command)
+            result = self.episode.step(command).outcome
         except BaseException:
             writer.undo()  # the file must not keep a step the simulator refused
             raise
+        assert isinstance(result, StepResult)  # a simulated game's outcome
         self.log.append(LogEntry(step.index, command, result.events))
-        self.observation = result.observation
         return result
 
     def undo(self) -> Step:

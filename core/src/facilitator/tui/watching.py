@@ -3,9 +3,10 @@
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from facilitator.activity import Activity
-from facilitator.interaction import InteractionSystem, SimulatedRobot, StepRecord, Tally
+from facilitator.activity import Activity, StepResult
+from facilitator.interaction import Episode, InteractionSystem, StepRecord
 from facilitator.models import Observation, WorldState
+from facilitator.tally import Tally
 
 
 @dataclass(frozen=True)
@@ -27,11 +28,17 @@ class WatchRun:
         self.players = players
         self.seed = seed
         self.simulator = activity.simulator()
-        self.observation = self.simulator.reset(seed=seed, players=players)
+        self.episode = self._episode(0)
+        self.observation = self.episode.observation
         self.world = self.simulator.world
         self.game = 0
         self.unsure = 0
         self._steps: Iterator[Watched] = self._run()
+
+    def _episode(self, game: int) -> Episode:
+        return Episode.simulated(
+            self.activity, seed=self.seed + game, players=self.players, simulator=self.simulator
+        )
 
     @property
     def tally(self) -> Tally:
@@ -44,16 +51,16 @@ class WatchRun:
         return self.game >= self.games
 
     def _run(self) -> Iterator[Watched]:
-        backend = SimulatedRobot(self.simulator)
         for game in range(self.games):
             self.game = game
             if game:
-                self.observation = self.simulator.reset(seed=self.seed + game, players=self.players)
-            while not self.observation.done:
-                record = self.system.step(self.observation, backend, game)
-                assert backend.last is not None
-                self.observation, self.world = backend.last.observation, backend.last.world
-                self.unsure += record.decision.unsure
+                self.episode = self._episode(game)
+                self.observation = self.episode.observation
+            for turn in self.episode.play(self.system.policy.decide):
+                record = self.system.score(turn, game)
+                assert isinstance(turn.outcome, StepResult)  # a simulated game's outcome
+                self.observation, self.world = turn.outcome.observation, turn.outcome.world
+                self.unsure += record.decision is not None and record.decision.unsure
                 yield Watched(record, self.observation, self.world)
         self.game = self.games
 

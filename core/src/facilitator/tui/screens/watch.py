@@ -167,6 +167,7 @@ class WatchScreen(Screen[None]):
     def _log(self, watched: Watched) -> None:
         record = watched.record
         d = record.decision
+        assert d is not None  # the policy decides every watched step
         behaviors = self.session.repertoire
         target = f" → {record.observation.user(d.command.target).name}" if d.command.target else ""
         parts = [
@@ -188,6 +189,7 @@ class WatchScreen(Screen[None]):
         says = ""
         if self.last is not None:
             d = self.last.record.decision
+            assert d is not None
             says = self.session.repertoire.get(d.command.behavior).title + (
                 " ?" if d.unsure else ""
             )

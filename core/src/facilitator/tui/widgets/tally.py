@@ -11,8 +11,8 @@ from rich.text import Text
 from textual.widget import Widget
 from textual.widgets import DataTable
 
-from facilitator.interaction import TableLine
 from facilitator.models import Repertoire
+from facilitator.tally import TableLine
 
 # Success and instances first, so that a narrow terminal still shows them without scrolling.
 COLUMNS = ("Success", "N", "Activity state", "Request", "User state", "Expected", "Executed")

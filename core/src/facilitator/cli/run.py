@@ -1,0 +1,205 @@
+"""``facilitator run ACTIVITY --policy P --robot NAME``: the learned policy runs the robot.
+
+Each step the robot reads its cameras, folds the readings into its own memory of the game,
+decides, performs the behavior and waits for it to finish. Staff supervise from the terminal
+(see :mod:`facilitator.console`). With ``--room sim`` the robot stack runs in the
+hardware-in-the-loop room: the simulator plays the players and renders the cameras' frames,
+and each step is scored against its ground truth. Every game is recorded as a trajectory.
+"""
+
+import argparse
+from pathlib import Path
+
+from facilitator.cli.common import add_activity
+
+
+def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register the command."""
+    parser = sub.add_parser(
+        "run",
+        help="let a learned policy run the robot, from its own sensors",
+        description="Run a learned policy on a robot backend (see 'facilitator robots'). "
+        "Staff supervise from the terminal: p pause, r resume, s stop, or type a command for "
+        "the robot to do next.",
+    )
+    add_activity(parser)
+    parser.add_argument("--policy", type=Path, required=True, help="policy JSON file")
+    parser.add_argument("--robot", required=True, metavar="NAME", help="robot backend, e.g. local")
+    parser.add_argument(
+        "--room", default=None, metavar="sim|FILE",
+        help="'sim' for the simulated test room, or the room file of seat positions "
+        "(written by 'facilitator room')",
+    )  # fmt: skip
+    parser.add_argument("--games", type=int, default=1, help="games to play (default 1)")
+    parser.add_argument("--players", type=int, help="players (activity default)")
+    parser.add_argument("--seed", type=int, default=0, help="session seed (default 0)")
+    parser.add_argument("--json", type=Path, metavar="FILE", help="write Table I as JSON")
+    parser.add_argument(
+        "--record", type=Path, metavar="FILE",
+        help="trajectory of the session (game 2 goes to FILE-2.jsonl, …; default: the "
+        "activity's data folder)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--confirm-unsure", action="store_true",
+        help="wait for staff before a behavior the policy is unsure of",
+    )  # fmt: skip
+    parser.add_argument("--mute", action="store_true", help="the robot's voice says nothing")
+    parser.add_argument(
+        "--no-drive", action="store_true",
+        help="navigation completes at once (the robot is not moved)",
+    )  # fmt: skip
+    parser.add_argument("--camera", metavar="SPEC", help="camera: device number, video or folder")
+    parser.add_argument("--ir-camera", metavar="SPEC", help="IR camera: device, video or folder")
+    parser.add_argument(
+        "--option", action="append", default=[], metavar="KEY=VALUE",
+        help="a backend setting, e.g. --option nav_timeout=30 (may be repeated)",
+    )  # fmt: skip
+    parser.add_argument("--force", action="store_true", help="replace existing output files")
+    return parser
+
+
+def _options(pairs: list[str]) -> dict[str, str]:
+    from facilitator.errors import FacilitatorError
+
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise FacilitatorError(f"--option {pair!r}: write KEY=VALUE, e.g. nav_timeout=30")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def _record_paths(base: Path, games: int) -> list[Path]:
+    if games == 1:
+        return [base]
+    suffix = base.suffix or ".jsonl"
+    return [
+        base if g == 0 else base.with_name(f"{base.stem}-{g + 1}{suffix}") for g in range(games)
+    ]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the session and print Table I."""
+    import sys
+
+    from facilitator.cli.common import activity, players, positive, progress, write_json
+    from facilitator.cli.facilitate import print_table_one
+    from facilitator.console import HELP, Console
+    from facilitator.errors import FacilitatorError
+    from facilitator.plugins import default_host
+    from facilitator.policy import Policy
+    from facilitator.recording import TrajectoryWriter
+    from facilitator.robot import RobotSettings, run_session, session_header
+    from facilitator.supervision import Supervisor
+
+    chosen = activity(args.activity)
+    count = players(args.players, chosen)
+    games = positive(args.games, "--games")
+    if args.seed < 0:
+        raise FacilitatorError(f"--seed must be 0 or more, got {args.seed}")
+    backend = default_host().robot_backend(args.robot)
+    policy = Policy.load(args.policy, chosen)
+    simulated = args.room == "sim"
+    room = None if simulated or args.room is None else Path(args.room)
+    record = args.record or _default_record(chosen.name)
+    paths = _record_paths(record, games)
+    _check_outputs([*paths, *([args.json] if args.json else [])], force=args.force)
+
+    def announce(message: str) -> None:
+        print(f"robot: {message}", file=sys.stderr, flush=True)
+
+    supervisor = Supervisor(announce=announce)
+    interactive = sys.stdin.isatty() or args.confirm_unsure or not simulated
+    console = Console(
+        supervisor, chosen.repertoire(), sys.stdin, announce=announce, stop_at_end=not simulated
+    )
+    settings = RobotSettings(
+        activity=chosen, players=count, supervisor=supervisor, seed=args.seed, room=room,
+        simulated_room=simulated, folder=record.with_name(record.stem + "-robot"),
+        mute=args.mute, drive=not args.no_drive, camera=args.camera, ir_camera=args.ir_camera,
+        ask=console.ask, options=_options(args.option),
+    )  # fmt: skip
+    robot = backend.factory(settings)
+    if interactive:
+        announce(HELP)
+        console.start()
+
+    def writer(game: int) -> TrajectoryWriter:
+        header = session_header(chosen, robot=backend.name, seed=args.seed + game, players=count)
+        if args.force:
+            paths[game].unlink(missing_ok=True)
+        return TrajectoryWriter.create(paths[game], header)
+
+    try:
+        with progress("facilitating") as update:
+            system, report = run_session(
+                chosen, policy, robot, supervisor, games=games, players=count, seed=args.seed,
+                record=writer, confirm=console.confirm if args.confirm_unsure else None,
+                on_step=lambda r: (console.watch(r.turn.outcome.observation),
+                                   update(report_games(r), games)),
+            )  # fmt: skip
+    except KeyboardInterrupt:
+        supervisor.stop()
+        raise
+    finally:
+        robot.close()
+    tally = system.tally
+    titles = {b.name: b.title for b in chosen.repertoire().behaviors}
+    truth = "the room's ground truth" if simulated else "the robot's own observations"
+    print_table_one(
+        tally.lines(), titles,
+        f"{report.games} games on robot {backend.name!r}, {count} players, {tally.steps} "
+        f"steps: {tally.success_rate:.1%} as expected (scored against {truth})",
+    )  # fmt: skip
+    print(
+        f"overrides {report.overrides}, unsure decisions {report.unsure}; recorded to "
+        + ", ".join(str(p) for p in report.recordings)
+    )
+    if report.capped:
+        print(f"{report.capped} game(s) stopped at the step cap: the policy loops", file=sys.stderr)
+    if args.json:
+        write_json(
+            args.json,
+            {
+                "robot": backend.name,
+                "games": report.games,
+                "players": count,
+                "steps": tally.steps,
+                "success_rate": tally.success_rate,
+                "overrides": report.overrides,
+                "unsure": report.unsure,
+                "stopped": report.stopped,
+                "rows": [r.model_dump() for r in tally.lines()],
+            },
+        )
+    if report.stopped:
+        print("the session was stopped by staff", file=sys.stderr)
+        return 1
+    return 0
+
+
+def report_games(record: object) -> int:
+    """Games begun so far, for the progress bar."""
+    return int(getattr(record, "game", 0)) + 1
+
+
+def _check_outputs(paths: list[Path], *, force: bool) -> None:
+    """Refuse, before the robot moves, outputs that exist (without --force) or are no files."""
+    from facilitator.errors import FacilitatorError
+
+    for path in paths:
+        if not str(path):
+            raise FacilitatorError("an output file name is empty")
+        if path.is_symlink() or (path.exists() and not path.is_file()):
+            raise FacilitatorError(f"{path}: is not a regular file; choose another output name")
+        if path.exists() and not force:
+            raise FacilitatorError(f"{path}: already exists; add --force to replace it")
+
+
+def _default_record(activity: str) -> Path:
+    from facilitator.models.trajectory import utc_now
+    from facilitator.tui.datafolder import default_data_root
+
+    stamp = utc_now().strftime("%Y%m%d-%H%M%S")
+    return default_data_root() / activity / "robot" / f"run-{stamp}.jsonl"

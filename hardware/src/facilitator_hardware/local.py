@@ -1,0 +1,131 @@
+"""The ``local`` backend: this computer is the robot.
+
+Its speakers are the voice, its screen the chest display, its webcam (or any camera OpenCV
+opens) the camera; navigation is announced and completes when staff confirm they moved the
+robot, or at once with ``--no-drive``. With ``--room sim`` the same robot stack runs in the
+hardware-in-the-loop room instead: the voice goes to WAV files, the cameras see the simulated
+room, and a simulated base stands in for the wheel motors.
+"""
+
+from pathlib import Path
+
+from facilitator.errors import FacilitatorError
+from facilitator.robot import Robot, RobotSettings
+from facilitator_hardware.cameras import open_camera
+from facilitator_hardware.display import TextDisplay
+from facilitator_hardware.gestures import GesturePlayer, SimulatedJoints
+from facilitator_hardware.navigation import (
+    ConfirmedNavigator,
+    ImmediateNavigator,
+    Navigator,
+    SimulatedBase,
+)
+from facilitator_hardware.robot import Drivers, SensedRobot, Timing
+from facilitator_hardware.room import RoomFile, load_room, room_from_layout
+from facilitator_hardware.simroom import RoomCamera, SimulatedRoom
+from facilitator_hardware.voice import SilentVoice, SoundCardVoice, Voice, WavVoice
+
+#: How much faster than real time the simulated base drives in the simulated room.
+SIMULATED_SPEEDUP = 50.0
+
+
+def local_robot(settings: RobotSettings) -> Robot:
+    """The robot stack on this computer's devices, or in the simulated room."""
+    timing = _timing(settings.options)
+    room = _room(settings)
+    if settings.simulated_room:
+        world = SimulatedRoom(settings.activity, players=settings.players)
+        drivers = Drivers(
+            voice=_voice(settings, simulated=True),
+            display=TextDisplay(write=lambda line: None),
+            gestures=GesturePlayer(SimulatedJoints()),
+            navigator=SimulatedBase(
+                time_scale=_float(settings.options, "speedup", SIMULATED_SPEEDUP)
+            ),
+            camera=RoomCamera(world),
+            ir_camera=RoomCamera(world, ir=True),
+        )
+        return SensedRobot(
+            "local", settings.activity, drivers, room, settings.supervisor,
+            players=settings.players, timing=timing, world=world,
+        )  # fmt: skip
+    if settings.ir_camera is None:
+        raise FacilitatorError(
+            "the robot needs an IR camera to see assistance requests: give --ir-camera "
+            "(a device number, a video file or a folder of frames), or use --room sim"
+        )
+    camera = open_camera(settings.camera or "0")
+    try:
+        ir_camera = open_camera(settings.ir_camera, ir=True)
+    except BaseException:
+        camera.close()
+        raise
+    drivers = Drivers(
+        voice=_voice(settings, simulated=False),
+        display=TextDisplay(write=settings.supervisor.announce),
+        gestures=GesturePlayer(SimulatedJoints()),
+        navigator=_navigator(settings),
+        camera=camera,
+        ir_camera=ir_camera,
+    )
+    return SensedRobot(
+        "local", settings.activity, drivers, room, settings.supervisor,
+        players=settings.players, timing=timing,
+    )  # fmt: skip
+
+
+def _room(settings: RobotSettings) -> RoomFile:
+    if settings.room is not None:
+        return load_room(settings.room)
+    users = settings.activity.simulator().reset(seed=0, players=settings.players).users
+    return room_from_layout([u.location for u in users])
+
+
+def _voice(settings: RobotSettings, *, simulated: bool) -> Voice:
+    if settings.mute:
+        return SilentVoice()
+    if simulated:
+        folder = settings.folder or Path("robot-voice")
+        return WavVoice(folder / "voice")
+    return SoundCardVoice()
+
+
+def _navigator(settings: RobotSettings) -> Navigator:
+    if not settings.drive:
+        return ImmediateNavigator()
+    if settings.ask is None:
+        raise FacilitatorError("moving the robot by hand needs staff at the terminal")
+    return ConfirmedNavigator(ask=settings.ask, announce=settings.supervisor.announce)
+
+
+#: The ``--option KEY=VALUE`` settings this backend takes.
+OPTIONS = ("sensor_timeout", "nav_timeout", "silence_limit", "looks", "speedup")
+
+
+def _timing(options: dict[str, str]) -> Timing:
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        raise FacilitatorError(
+            f"--option {unknown[0]}: the local robot knows no such setting; "
+            f"known: {', '.join(OPTIONS)}"
+        )
+    defaults = Timing()
+    return Timing(
+        sensor=_float(options, "sensor_timeout", defaults.sensor),
+        navigation=_float(options, "nav_timeout", defaults.navigation),
+        silence=_float(options, "silence_limit", defaults.silence),
+        looks=int(_float(options, "looks", defaults.looks)),
+    )
+
+
+def _float(options: dict[str, str], key: str, default: float) -> float:
+    text = options.get(key)
+    if text is None:
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not value > 0 or value == float("inf"):
+        raise FacilitatorError(f"--option {key}={text}: must be a positive number")
+    return value

@@ -1,0 +1,257 @@
+"""A robot that runs an activity from its own sensors, through its drivers.
+
+Each command goes through the activity's :class:`~facilitator.memory.RobotMemory` (the speech
+filled in, where to drive, the robot's own part of the next observation), then the drivers:
+the chest display and a gesture while the voice speaks, then navigation to the goal's pose
+from the room file. Afterwards the robot reads its IR camera and its camera, and the memory
+folds the readings in, giving the activity's observation type exactly as the simulator does.
+
+Staff keep control through the :class:`~facilitator.supervision.Supervisor`: a stop halts the
+base and the voice at once; a pause holds the next behavior and halts a drive; a camera that
+sends nothing pauses the robot until its frames come back. The robot never drives to a seat
+that is not in its room file.
+"""
+
+import threading
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+from facilitator.activity import Activity
+from facilitator.errors import FacilitatorError
+from facilitator.interaction import Performed
+from facilitator.memory import NavigationGoal, RobotMemory
+from facilitator.models import OCCLUDED, Behavior, Command, Event, Observation
+from facilitator.perception import Frame, Perception, RequestReading, perception_of
+from facilitator.supervision import Supervisor
+from facilitator_hardware.cameras import Camera
+from facilitator_hardware.display import Display
+from facilitator_hardware.gestures import GesturePlayer
+from facilitator_hardware.navigation import Navigator, drive
+from facilitator_hardware.room import RoomFile
+from facilitator_hardware.voice import Voice
+
+
+class Room(Protocol):
+    """The simulated room a robot is tested in: it sees what the robot does, and knows truth."""
+
+    def reset(self, *, seed: int, players: int, names: Sequence[str] | None = None) -> None:
+        """Seat the players for a new game."""
+        ...
+
+    def witness(self, command: Command) -> None:
+        """The players react to what the robot just did."""
+        ...
+
+    def truth(self) -> Observation:
+        """What perfect sensors would show now (for scoring only)."""
+        ...
+
+
+@dataclass
+class Drivers:
+    """The robot's devices, each behind its small interface."""
+
+    voice: Voice
+    display: Display
+    gestures: GesturePlayer
+    navigator: Navigator
+    camera: Camera
+    ir_camera: Camera
+
+
+@dataclass(frozen=True)
+class Timing:
+    """How long the robot waits on its devices, in seconds."""
+
+    #: A camera that sends no frame for this long has gone silent: the robot pauses.
+    sensor: float = 2.0
+    #: A drive that has not arrived after this long has failed: the robot pauses.
+    navigation: float = 60.0
+    #: How long a silent sensor may keep an unattended robot paused before it stops.
+    silence: float = 30.0
+    #: Frames the robot looks at when it stands beside a player whose state it cannot read.
+    looks: int = 3
+
+
+@dataclass
+class Measures:
+    """What the robot measured of itself: from a frame's arrival to the command it led to."""
+
+    frame_to_command: list[float] = field(default_factory=list)
+    looks_again: int = 0
+
+
+class SensedRobot:
+    """The robot stack: an activity's memory and perception over a set of drivers."""
+
+    def __init__(
+        self,
+        name: str,
+        activity: Activity,
+        drivers: Drivers,
+        room: RoomFile,
+        supervisor: Supervisor,
+        *,
+        players: int,
+        timing: Timing = Timing(),
+        world: Room | None = None,
+    ) -> None:
+        memory = activity.robot_memory()
+        if memory is None:
+            raise FacilitatorError(
+                f"activity {activity.name!r} cannot run on a robot: its plugin supplies no "
+                "robot memory (Activity.robot_memory)"
+            )
+        missing = sorted(set(range(players)) - set(room.seat_numbers))
+        if missing:
+            seats = ", ".join(str(s + 1) for s in missing)
+            raise FacilitatorError(
+                f"the room file has no pose for seat {seats} of {players} players; "
+                "calibrate it with 'facilitator room'"
+            )
+        self.name = name
+        self.activity = activity
+        self.memory: RobotMemory = memory
+        self.perception: Perception = perception_of(activity)
+        self.drivers = drivers
+        self.room = room
+        self.supervisor = supervisor
+        self.timing = timing
+        self.world = world
+        self.measures = Measures()
+        self.reader = self.perception.state_reader(seed=0)
+        self.detector = self.perception.request_detector(players=players)
+        self._observation: Observation | None = None
+        self._frame_at: float | None = None
+        supervisor.on_stop(self._halt)
+
+    # --- the episode runner's side ----------------------------------------------------------
+
+    def reset(
+        self,
+        *,
+        seed: int,
+        players: int,
+        names: Sequence[str] | None = None,
+        coverage: bool = False,
+    ) -> Observation:
+        """Open a game: the session's materials, the players seated, the room sensed."""
+        self.reader = self.perception.state_reader(seed=seed)
+        if self.world is not None:
+            self.world.reset(seed=seed, players=players, names=names)
+        first = self.memory.start(seed=seed, players=players, names=names)
+        self._observation = self._sense(first)
+        return self._observation
+
+    def perform(self, command: Command, behavior: Behavior) -> Performed:
+        """Carry out ``command``, wait for it to finish, and sense the room afterwards."""
+        if self._frame_at is not None:
+            self.measures.frame_to_command.append(time.perf_counter() - self._frame_at)
+        assert self._observation is not None, "reset the robot before the first command"
+        self.supervisor.check()
+        plan = self.memory.perform(self._observation, command)
+        events = [Event(kind="speech", text=plan.speech)]
+        self._act(behavior, plan.speech, command.behavior)
+        if plan.goal is not None:
+            events.append(self._navigate(plan.goal))
+        if self.world is not None:
+            self.world.witness(command)
+        self._observation = self._sense(plan.observation)
+        return Performed(self._observation, tuple(events))
+
+    def truth(self) -> Observation | None:
+        """The simulated room's ground truth, for scoring; None on a real robot."""
+        return None if self.world is None else self.world.truth()
+
+    def close(self) -> None:
+        """Halt and release the devices."""
+        self._halt()
+        self.drivers.camera.close()
+        self.drivers.ir_camera.close()
+
+    # --- acting -----------------------------------------------------------------------------
+
+    def _act(self, behavior: Behavior, speech: str, name: str) -> None:
+        """Display and gesture while the voice speaks; all three end before the next step."""
+        drivers = self.drivers
+        drivers.display.show(behavior.display.text, behavior.display.image)
+        moving = threading.Thread(
+            target=drivers.gestures.play,
+            args=(behavior.gesture,),
+            kwargs={"stop_event": self.supervisor.stop_event},
+            name="gesture",
+            daemon=True,
+        )
+        moving.start()
+        drivers.voice.say(speech, name=name)
+        moving.join()
+        self.supervisor.check()
+
+    def _navigate(self, goal: NavigationGoal) -> Event:
+        pose = self.room.goal_pose(goal)
+        where = self.room.where(pose)
+        while True:
+            result = drive(
+                self.drivers.navigator,
+                pose,
+                timeout=self.timing.navigation,
+                stop_event=self.supervisor.stop_event,
+                pause_event=self.supervisor.pause_event,
+            )
+            if result == "arrived":
+                return Event(kind="robot", text=f"arrived at {where}")
+            self.supervisor.check()
+            if result == "timeout":
+                reason = f"the robot did not reach {where} within {self.timing.navigation:g} s"
+            else:
+                reason = f"the robot could not drive to {where} ({result})"
+            self.supervisor.pause(f"{reason}; move it there or clear the way, then resume")
+            self.supervisor.hold()
+
+    def _halt(self) -> None:
+        self.drivers.navigator.stop()
+        self.drivers.voice.stop()
+
+    # --- sensing ----------------------------------------------------------------------------
+
+    def _sense(self, observation: Observation) -> Observation:
+        requests = self.detector.detect(self._frame(self.drivers.ir_camera, "IR camera"))
+        sensed = self._look(observation, requests)
+        # A card seen at a bad angle or half covered for a moment: look again before calling
+        # it occluded, as a person would.
+        for _ in range(self.timing.looks - 1):
+            beside = sensed.beside
+            if beside is None or beside.activity_state != OCCLUDED:
+                break
+            self.measures.looks_again += 1
+            sensed = self._look(observation, requests)
+        return sensed
+
+    def _look(self, observation: Observation, requests: RequestReading) -> Observation:
+        frame = self._frame(self.drivers.camera, "camera")
+        states = self.memory.read_states(self.reader, frame, observation)
+        return self.memory.sense(observation, self.perception, states=states, requests=requests)
+
+    def _frame(self, camera: Camera, what: str) -> Frame:
+        frame = camera.read(self.timing.sensor)
+        if frame is None:
+            got: list[Frame] = []
+
+            def back() -> bool:
+                again = camera.read(0.2)
+                if again is not None:
+                    got.append(again)
+                return again is not None
+
+            self.supervisor.pause(
+                f"the {what} ({camera.describe()}) sent no frame for {self.timing.sensor:g} s"
+            )
+            self.supervisor.hold(until=back, limit=self.timing.silence)
+            if not got:  # staff resumed while the sensor is still silent: wait for it again
+                return self._frame(camera, what)
+            self.supervisor.announce(f"the {what} is back")
+            frame = got[0]
+        self._frame_at = time.perf_counter()
+        return frame
