@@ -243,7 +243,14 @@ def _apply_line(contents: _Contents, line: object) -> str | None:
             return (
                 f"the step observes {seen} users, the header says {contents.header.players} players"
             )
-        steps.append(Step(index=line.index, observation=line.observation, command=line.command))
+        steps.append(
+            Step(
+                index=line.index,
+                observation=line.observation,
+                command=line.command,
+                override=line.override,
+            )
+        )
     elif isinstance(line, Undo):
         if not steps:
             return f"undo of step {line.index}, but no step is left to take back"

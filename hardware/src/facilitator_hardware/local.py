@@ -7,6 +7,8 @@ hardware-in-the-loop room instead: the voice goes to WAV files, the cameras see 
 room, and a simulated base stands in for the wheel motors.
 """
 
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 from facilitator.errors import FacilitatorError
@@ -35,13 +37,13 @@ def local_robot(settings: RobotSettings) -> Robot:
     room = _room(settings)
     if settings.simulated_room:
         world = SimulatedRoom(settings.activity, players=settings.players)
+        speedup = _float(settings.options, "speedup", SIMULATED_SPEEDUP)
+        clock, sleep = _scaled_time(speedup)
         drivers = Drivers(
             voice=_voice(settings, simulated=True),
             display=TextDisplay(write=lambda line: None),
-            gestures=GesturePlayer(SimulatedJoints()),
-            navigator=SimulatedBase(
-                time_scale=_float(settings.options, "speedup", SIMULATED_SPEEDUP)
-            ),
+            gestures=GesturePlayer(SimulatedJoints(clock=clock), clock=clock, sleep=sleep),
+            navigator=SimulatedBase(time_scale=speedup),
             camera=RoomCamera(world),
             ir_camera=RoomCamera(world, ir=True),
         )
@@ -64,21 +66,36 @@ def local_robot(settings: RobotSettings) -> Robot:
         voice=_voice(settings, simulated=False),
         display=TextDisplay(write=settings.supervisor.announce),
         gestures=GesturePlayer(SimulatedJoints()),
-        navigator=_navigator(settings),
+        navigator=_navigator(settings, room),
         camera=camera,
         ir_camera=ir_camera,
     )
     return SensedRobot(
         "local", settings.activity, drivers, room, settings.supervisor,
-        players=settings.players, timing=timing,
+        players=settings.players, timing=timing, room_source=str(settings.room or "the layout"),
     )  # fmt: skip
+
+
+def _scaled_time(speedup: float) -> tuple[Callable[[], float], Callable[[float], None]]:
+    """A clock and a sleep running ``speedup`` times faster than real time."""
+    start = time.monotonic()
+
+    def clock() -> float:
+        return start + (time.monotonic() - start) * speedup
+
+    def sleep(seconds: float) -> None:
+        time.sleep(seconds / speedup)
+
+    return clock, sleep
 
 
 def _room(settings: RobotSettings) -> RoomFile:
     if settings.room is not None:
         return load_room(settings.room)
     users = settings.activity.simulator().reset(seed=0, players=settings.players).users
-    return room_from_layout([u.location for u in users])
+    return room_from_layout(
+        [u.location for u in users], seats=[u.seat for u in users], note="the activity's layout"
+    )
 
 
 def _voice(settings: RobotSettings, *, simulated: bool) -> Voice:
@@ -90,12 +107,14 @@ def _voice(settings: RobotSettings, *, simulated: bool) -> Voice:
     return SoundCardVoice()
 
 
-def _navigator(settings: RobotSettings) -> Navigator:
+def _navigator(settings: RobotSettings, room: RoomFile) -> Navigator:
     if not settings.drive:
         return ImmediateNavigator()
     if settings.ask is None:
         raise FacilitatorError("moving the robot by hand needs staff at the terminal")
-    return ConfirmedNavigator(ask=settings.ask, announce=settings.supervisor.announce)
+    return ConfirmedNavigator(
+        ask=settings.ask, announce=settings.supervisor.announce, where=room.where
+    )
 
 
 #: The ``--option KEY=VALUE`` settings this backend takes.

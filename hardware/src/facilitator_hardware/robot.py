@@ -97,6 +97,7 @@ class SensedRobot:
         players: int,
         timing: Timing = Timing(),
         world: Room | None = None,
+        room_source: str = "the room file",
     ) -> None:
         memory = activity.robot_memory()
         if memory is None:
@@ -108,7 +109,7 @@ class SensedRobot:
         if missing:
             seats = ", ".join(str(s + 1) for s in missing)
             raise FacilitatorError(
-                f"the room file has no pose for seat {seats} of {players} players; "
+                f"{room_source} has no pose for seat {seats} of {players} players; "
                 "calibrate it with 'facilitator room'"
             )
         self.name = name
@@ -117,6 +118,7 @@ class SensedRobot:
         self.perception: Perception = perception_of(activity)
         self.drivers = drivers
         self.room = room
+        self.room_source = room_source
         self.supervisor = supervisor
         self.timing = timing
         self.world = world
@@ -190,7 +192,7 @@ class SensedRobot:
         self.supervisor.check()
 
     def _navigate(self, goal: NavigationGoal) -> Event:
-        pose = self.room.goal_pose(goal)
+        pose = self.room.goal_pose(goal, source=self.room_source)
         where = self.room.where(pose)
         while True:
             result = drive(
