@@ -135,8 +135,11 @@ def main() -> None:
     steps = four["frame_to_command_ms"] + six["frame_to_command_ms"]
     median, p95 = statistics.median(steps), percentile(steps, 0.95)
     target = TARGETS["frame_to_command_ms"]
-    print(f"\nframe in → command: median {median:.1f} ms, p95 {p95:.1f} ms, max {max(steps):.1f} ms "
-          f"over {len(steps)} steps (target ≤ {target:g} ms: {'met' if median <= target else 'NOT met'})")  # fmt: skip
+    verdict = "met" if median <= target else "NOT met"
+    print(
+        f"\nframe in → command: median {median:.1f} ms, p95 {p95:.1f} ms, "
+        f"max {max(steps):.1f} ms over {len(steps)} steps (target ≤ {target:g} ms: {verdict})"
+    )
     worst = max(stopped)
     print(f"stop latency: median {statistics.median(stopped):.1f} ms, max {worst:.1f} ms over "
           f"{len(stopped)} stops (target ≤ {TARGETS['stop_ms']:g} ms: "

@@ -36,11 +36,13 @@ class Performance(FrozenModel):
     """What the robot does for one command, as its memory works it out before doing it.
 
     ``speech`` is the behavior's speech template filled in (the number drawn, the target's
-    name); ``goal`` is where to drive, if anywhere; ``observation`` is the robot's own part
-    of the next observation (the players' part is carried over until perception updates it).
+    name) from ``fields``, which fill the display's caption too; ``goal`` is where to drive, if
+    anywhere; ``observation`` is the robot's own part of the next observation (the players'
+    part is carried over until perception updates it).
     """
 
     speech: str
+    fields: dict[str, str] = Field(default_factory=dict)
     goal: NavigationGoal | None = None
     observation: Observation
 
@@ -54,8 +56,19 @@ class RobotMemory(ABC):
     """
 
     @abstractmethod
-    def start(self, *, seed: int, players: int, names: Sequence[str] | None = None) -> Observation:
-        """The first observation of a game: players seated, nothing done, nothing sensed yet."""
+    def start(
+        self,
+        *,
+        seed: int,
+        players: int,
+        names: Sequence[str] | None = None,
+        coverage: bool = False,
+    ) -> Observation:
+        """The first observation of a game: players seated, nothing done, nothing sensed yet.
+
+        ``coverage`` opens the game a simulated room stages with every situation, should the
+        activity draw its robot's part of it differently.
+        """
 
     @abstractmethod
     def perform(self, observation: Observation, command: Command) -> Performance:

@@ -39,7 +39,8 @@ class RobotSettings:
     ``room`` is the room file (seat poses); ``simulated_room`` asks for the
     hardware-in-the-loop room, in which the simulator plays the players and renders what the
     cameras would see. ``folder`` holds what the session writes besides its trajectory (the
-    voice's WAV files in a simulated room).
+    voice's WAV files in a simulated room). ``seats`` is the IR camera's seat calibration
+    (see ``facilitator perceive --ir --seats``).
     """
 
     activity: Activity
@@ -53,6 +54,7 @@ class RobotSettings:
     drive: bool = True
     camera: str | None = None
     ir_camera: str | None = None
+    seats: Path | None = None
     ask: Callable[[str], bool] | None = None
     options: dict[str, str] = field(default_factory=dict)
 

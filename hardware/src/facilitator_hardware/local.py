@@ -22,7 +22,7 @@ from facilitator_hardware.navigation import (
     Navigator,
     SimulatedBase,
 )
-from facilitator_hardware.robot import Drivers, SensedRobot, Timing
+from facilitator_hardware.robot import Drivers, SensedRobot, Timing, require_seats
 from facilitator_hardware.room import RoomFile, load_room, room_from_layout
 from facilitator_hardware.simroom import RoomCamera, SimulatedRoom
 from facilitator_hardware.voice import SilentVoice, SoundCardVoice, Voice, WavVoice
@@ -35,6 +35,8 @@ def local_robot(settings: RobotSettings) -> Robot:
     """The robot stack on this computer's devices, or in the simulated room."""
     timing = _timing(settings.options)
     room = _room(settings)
+    source = str(settings.room or "the layout")
+    require_seats(room, settings.players, source)
     if settings.simulated_room:
         world = SimulatedRoom(settings.activity, players=settings.players)
         speedup = _float(settings.options, "speedup", SIMULATED_SPEEDUP)
@@ -72,7 +74,8 @@ def local_robot(settings: RobotSettings) -> Robot:
     )
     return SensedRobot(
         "local", settings.activity, drivers, room, settings.supervisor,
-        players=settings.players, timing=timing, room_source=str(settings.room or "the layout"),
+        players=settings.players, timing=timing, room_source=source,
+        seats=settings.seats,
     )  # fmt: skip
 
 

@@ -16,12 +16,13 @@ import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Protocol
 
 from facilitator.activity import Activity
 from facilitator.errors import FacilitatorError
 from facilitator.interaction import Performed
-from facilitator.memory import NavigationGoal, RobotMemory
+from facilitator.memory import NavigationGoal, Performance, RobotMemory
 from facilitator.models import OCCLUDED, Behavior, Command, Event, Observation
 from facilitator.perception import Frame, Perception, RequestReading, perception_of
 from facilitator.supervision import Supervisor
@@ -36,7 +37,14 @@ from facilitator_hardware.voice import Voice
 class Room(Protocol):
     """The simulated room a robot is tested in: it sees what the robot does, and knows truth."""
 
-    def reset(self, *, seed: int, players: int, names: Sequence[str] | None = None) -> None:
+    def reset(
+        self,
+        *,
+        seed: int,
+        players: int,
+        names: Sequence[str] | None = None,
+        coverage: bool = False,
+    ) -> None:
         """Seat the players for a new game."""
         ...
 
@@ -83,6 +91,17 @@ class Measures:
     looks_again: int = 0
 
 
+def require_seats(room: RoomFile, players: int, source: str) -> None:
+    """One clear error unless ``room`` has a pose for the seat of each of ``players``."""
+    missing = sorted(set(range(players)) - set(room.seat_numbers))
+    if missing:
+        seats = ", ".join(str(s + 1) for s in missing)
+        raise FacilitatorError(
+            f"{source} has no pose for seat {seats} of {players} players; "
+            "calibrate it with 'facilitator room'"
+        )
+
+
 class SensedRobot:
     """The robot stack: an activity's memory and perception over a set of drivers."""
 
@@ -98,6 +117,7 @@ class SensedRobot:
         timing: Timing = Timing(),
         world: Room | None = None,
         room_source: str = "the room file",
+        seats: Path | None = None,
     ) -> None:
         memory = activity.robot_memory()
         if memory is None:
@@ -105,13 +125,7 @@ class SensedRobot:
                 f"activity {activity.name!r} cannot run on a robot: its plugin supplies no "
                 "robot memory (Activity.robot_memory)"
             )
-        missing = sorted(set(range(players)) - set(room.seat_numbers))
-        if missing:
-            seats = ", ".join(str(s + 1) for s in missing)
-            raise FacilitatorError(
-                f"{room_source} has no pose for seat {seats} of {players} players; "
-                "calibrate it with 'facilitator room'"
-            )
+        require_seats(room, players, room_source)
         self.name = name
         self.activity = activity
         self.memory: RobotMemory = memory
@@ -124,7 +138,7 @@ class SensedRobot:
         self.world = world
         self.measures = Measures()
         self.reader = self.perception.state_reader(seed=0)
-        self.detector = self.perception.request_detector(players=players)
+        self.detector = self.perception.request_detector(seats=seats, players=players)
         self._observation: Observation | None = None
         self._frame_at: float | None = None
         supervisor.on_stop(self._halt)
@@ -142,8 +156,8 @@ class SensedRobot:
         """Open a game: the session's materials, the players seated, the room sensed."""
         self.reader = self.perception.state_reader(seed=seed)
         if self.world is not None:
-            self.world.reset(seed=seed, players=players, names=names)
-        first = self.memory.start(seed=seed, players=players, names=names)
+            self.world.reset(seed=seed, players=players, names=names, coverage=coverage)
+        first = self.memory.start(seed=seed, players=players, names=names, coverage=coverage)
         self._observation = self._sense(first)
         return self._observation
 
@@ -155,7 +169,7 @@ class SensedRobot:
         self.supervisor.check()
         plan = self.memory.perform(self._observation, command)
         events = [Event(kind="speech", text=plan.speech)]
-        self._act(behavior, plan.speech, command.behavior)
+        self._act(behavior, plan, command.behavior)
         if plan.goal is not None:
             events.append(self._navigate(plan.goal))
         if self.world is not None:
@@ -175,10 +189,10 @@ class SensedRobot:
 
     # --- acting -----------------------------------------------------------------------------
 
-    def _act(self, behavior: Behavior, speech: str, name: str) -> None:
+    def _act(self, behavior: Behavior, plan: Performance, name: str) -> None:
         """Display and gesture while the voice speaks; all three end before the next step."""
         drivers = self.drivers
-        drivers.display.show(behavior.display.text, behavior.display.image)
+        drivers.display.show(_filled(behavior.display.text, plan.fields), behavior.display.image)
         moving = threading.Thread(
             target=drivers.gestures.play,
             args=(behavior.gesture,),
@@ -187,7 +201,7 @@ class SensedRobot:
             daemon=True,
         )
         moving.start()
-        drivers.voice.say(speech, name=name)
+        drivers.voice.say(plan.speech, name=name)
         moving.join()
         self.supervisor.check()
 
@@ -257,3 +271,12 @@ class SensedRobot:
             frame = got[0]
         self._frame_at = time.perf_counter()
         return frame
+
+
+def _filled(template: str, fields: dict[str, str]) -> str:
+    """A caption template filled in; one that names a field the activity did not supply is
+    shown as written rather than failing the behavior."""
+    try:
+        return template.format(**fields)
+    except (KeyError, IndexError, ValueError):
+        return template

@@ -33,9 +33,16 @@ class SimulatedRoom:
         self.rng = np.random.default_rng(0)
         self.frames = 0
 
-    def reset(self, *, seed: int, players: int, names: Sequence[str] | None = None) -> None:
+    def reset(
+        self,
+        *,
+        seed: int,
+        players: int,
+        names: Sequence[str] | None = None,
+        coverage: bool = False,
+    ) -> None:
         """Seat the players of game ``seed``; its frames are drawn reproducibly from it too."""
-        self.simulator.reset(seed=seed, players=players, names=names)
+        self.simulator.reset(seed=seed, players=players, names=names, coverage=coverage)
         self.rng = np.random.default_rng([seed, 0x5EE])
 
     def witness(self, command: Command) -> None:

@@ -51,6 +51,10 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser.add_argument("--camera", metavar="SPEC", help="camera: device number, video or folder")
     parser.add_argument("--ir-camera", metavar="SPEC", help="IR camera: device, video or folder")
     parser.add_argument(
+        "--seats", type=Path, metavar="FILE",
+        help="the IR camera's seat map (JSON) or a calibration IR frame (default: the layout)",
+    )  # fmt: skip
+    parser.add_argument(
         "--option", action="append", default=[], metavar="KEY=VALUE",
         help="a backend setting, e.g. --option nav_timeout=30 (may be repeated)",
     )  # fmt: skip
@@ -118,6 +122,7 @@ def run(args: argparse.Namespace) -> int:
         activity=chosen, players=count, supervisor=supervisor, seed=args.seed, room=room,
         simulated_room=simulated, folder=record.with_name(record.stem + "-robot"),
         mute=args.mute, drive=not args.no_drive, camera=args.camera, ir_camera=args.ir_camera,
+        seats=args.seats,
         ask=console.ask, options=_options(args.option),
     )  # fmt: skip
     robot = backend.factory(settings)

@@ -1,4 +1,4 @@
-"""The Bingo activity: ties the repertoire, simulator, extractor and Table I together."""
+"""The Bingo activity: the repertoire, simulator, extractor, Table I and robot memory."""
 
 from typing import TYPE_CHECKING, ClassVar
 
@@ -7,6 +7,7 @@ from facilitator.models import Command, Repertoire
 from facilitator_bingo import __version__, instructed
 from facilitator_bingo.behaviors import REPERTOIRE
 from facilitator_bingo.extractor import BingoExtractor
+from facilitator_bingo.memory import BingoMemory
 from facilitator_bingo.simulator import BingoSimulator
 from facilitator_bingo.world import BingoObservation
 
@@ -60,3 +61,7 @@ class BingoActivity(Activity):
         from facilitator_bingo.perception import BingoPerception
 
         return BingoPerception()
+
+    def robot_memory(self) -> BingoMemory:
+        """The robot's own calls, greeting, jokes, winner and position on real sensors."""
+        return BingoMemory()

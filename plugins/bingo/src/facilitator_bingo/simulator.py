@@ -4,6 +4,10 @@ Players mark the numbers the robot calls, sometimes miss one or mark one that wa
 press their assistance button when they think they have Bingo or want help, and sometimes hold
 their card out of the robot's view. The robot reads a card only while it is beside a player
 who asked for help and the card is in view; otherwise that player's state is *occluded*.
+
+The room layout, the call order, the checking of commands and the robot's speech are plain
+functions here, so the robot's memory on real sensors (:mod:`facilitator_bingo.memory`) uses
+the very same ones.
 """
 
 import functools
@@ -74,15 +78,11 @@ class BingoSimulator(Simulator):
         coverage: bool = False,
     ) -> BingoObservation:
         """Deal the session's cards and start a game with ``players`` players."""
-        if players < 1:
-            raise FacilitatorError(f"a game needs at least 1 player, got {players}")
-        if names is not None and len(names) != players:
-            raise FacilitatorError(f"{len(names)} names given for {players} players")
-        names = list(names) if names else _default_names(players)
+        names = seat_names(players, names)
         self.seed = seed
         self.coverage = coverage
         self._cards = rules.session_cards(seed, players)
-        self._order = _call_order(seed, self._cards, coverage)
+        self._order = game_call_order(seed, self._cards, coverage=coverage)
         self._players = [new_player(seed, seat, name) for seat, name in enumerate(names)]
         if coverage:
             for index, (after, situation) in enumerate(_COVERAGE_SCHEDULE):
@@ -108,12 +108,8 @@ class BingoSimulator(Simulator):
         """Perform ``command`` and return the new world, observation and events."""
         if self._done:
             raise FacilitatorError("the game has ended; reset the simulator for a new one")
-        behavior = b.REPERTOIRE.get(command.behavior) if _known(command) else None
-        if behavior is None:
-            raise FacilitatorError(
-                f"unknown behavior {command.behavior!r}; known: {', '.join(b.REPERTOIRE.names)}"
-            )
-        target = self._target(command, behavior.target == "user")
+        target_id = command_target(command, [p.id for p in self._players])
+        target = next((p for p in self._players if p.id == target_id), None)
         self._k += 1
         events = [self._say(command, target)]
         events += self._perform(command.behavior, target)
@@ -123,21 +119,6 @@ class BingoSimulator(Simulator):
             events.append(Event(kind="timeout", text=f"the game was stopped after {self._k} steps"))
         # The world model is built only if someone reads it (see StepResult).
         return StepResult(world=self._capture(), observation=self.observe(), events=events)
-
-    def _target(self, command: Command, wants_target: bool) -> Player | None:
-        if not wants_target:
-            if command.target is not None:
-                raise FacilitatorError(
-                    f"{command.behavior} takes no target, got {command.target!r}"
-                )
-            return None
-        for player in self._players:
-            if player.id == command.target:
-                return player
-        ids = ", ".join(p.id for p in self._players)
-        raise FacilitatorError(
-            f"{command.behavior} needs a target player, one of {ids}; got {command.target!r}"
-        )
 
     def _perform(self, behavior: str, target: Player | None) -> list[Event]:
         beside = target is not None and self._robot.at_user == target.id
@@ -149,9 +130,8 @@ class BingoSimulator(Simulator):
         elif behavior == b.CALL_NUMBER:
             return self._call()
         elif behavior == b.NAVIGATE_TO_USER and target is not None:
-            self._robot = self._robot.model_copy(
-                update={"at_user": target.id, "location": _beside(target, len(self._players))}
-            )
+            where = beside_location(target.seat, len(self._players))
+            self._robot = self._robot.model_copy(update={"at_user": target.id, "location": where})
         elif behavior == b.NAVIGATE_TO_FRONT:
             self._robot = self._robot.model_copy(update={"at_user": None, "location": FRONT})
         elif behavior == b.VALEDICTION:
@@ -250,15 +230,13 @@ class BingoSimulator(Simulator):
         return _player_event(player, f"{why} and presses the assistance button")
 
     def _say(self, command: Command, target: Player | None) -> Event:
-        behavior = b.REPERTOIRE.get(command.behavior)
-        fields = {
-            "target": target.name if target else "",
-            "joke": JOKES[self._jokes % len(JOKES)],
-            "call": rules.call_name(self._order[len(self._called)])
-            if len(self._called) < len(self._order)
-            else "no number left",
-        }
-        return Event(kind="speech", text=behavior.speech.format(**fields))
+        text = speech(
+            command,
+            target=target.name if target else "",
+            jokes_told=self._jokes,
+            next_number=next_call(self._order, self._called),
+        )
+        return Event(kind="speech", text=text)
 
     # --- state ------------------------------------------------------------------------------
 
@@ -345,8 +323,14 @@ class BingoSimulator(Simulator):
 COVERAGE_MIN_CALLS = 30
 
 
-def _call_order(seed: int, cards: Sequence[rules.Card], coverage: bool) -> tuple[int, ...]:
-    """The game's call order; a coverage game draws again until no card wins early."""
+def game_call_order(
+    seed: int, cards: Sequence[rules.Card], *, coverage: bool = False
+) -> tuple[int, ...]:
+    """The order a game's numbers are called in, from the session's seed and its cards.
+
+    The robot on real sensors draws its calls here too, so that players hear the numbers a
+    simulated room of the same seed hears. A coverage game draws again until no card wins early.
+    """
     rng = np.random.default_rng([seed, 0xCA11])
     order = rules.call_order(rng)
     for _ in range(200 if coverage else 0):
@@ -356,19 +340,69 @@ def _call_order(seed: int, cards: Sequence[rules.Card], coverage: bool) -> tuple
     return order
 
 
-def _known(command: Command) -> bool:
-    return command.behavior in b.REPERTOIRE.names
+def next_call(order: Sequence[int], called: Sequence[int]) -> int | None:
+    """The number drawn next after ``called``, or None once every number of ``order`` is out."""
+    return order[len(called)] if len(called) < len(order) else None
 
 
-def _default_names(players: int) -> list[str]:
+def seat_names(players: int, names: Sequence[str] | None) -> list[str]:
+    """The players' names in seat order: ``names``, or the default ones; checked for ``players``."""
+    if players < 1:
+        raise FacilitatorError(f"a game needs at least 1 player, got {players}")
+    if names is not None and len(names) != players:
+        raise FacilitatorError(f"{len(names)} names given for {players} players")
+    if names:
+        return list(names)
     return [
         DEFAULT_NAMES[i] if i < len(DEFAULT_NAMES) else f"Player {i + 1}" for i in range(players)
     ]
 
 
-def _beside(player: Player, players: int) -> Point:
-    seat = seat_location(player.seat, players)
-    return Point(x=seat.x - 0.6, y=seat.y)
+def beside_location(seat: int, players: int) -> Point:
+    """Where the robot stands when it is beside the player in ``seat``: just in front of them."""
+    location = seat_location(seat, players)
+    return Point(x=location.x - 0.6, y=location.y)
+
+
+def command_target(command: Command, user_ids: Sequence[str]) -> str | None:
+    """The id of the player ``command`` is aimed at, or None for a behavior without a target.
+
+    Raises one clear :class:`FacilitatorError` for an unknown behavior, a target given to a
+    behavior that takes none, or a missing or unknown target.
+    """
+    if command.behavior not in b.REPERTOIRE.names:
+        raise FacilitatorError(
+            f"unknown behavior {command.behavior!r}; known: {', '.join(b.REPERTOIRE.names)}"
+        )
+    if b.REPERTOIRE.get(command.behavior).target != "user":
+        if command.target is not None:
+            raise FacilitatorError(f"{command.behavior} takes no target, got {command.target!r}")
+        return None
+    if command.target in user_ids:
+        return command.target
+    raise FacilitatorError(
+        f"{command.behavior} needs a target player, one of {', '.join(user_ids)}; "
+        f"got {command.target!r}"
+    )
+
+
+def speech_fields(*, target: str, jokes_told: int, next_number: int | None) -> dict[str, str]:
+    """The values Bingo's speech and display templates are filled in with.
+
+    ``target`` is the target player's name (or empty), ``jokes_told`` picks the joke, and
+    ``next_number`` is the number a call would draw (None once every number is out).
+    """
+    return {
+        "target": target,
+        "joke": JOKES[jokes_told % len(JOKES)],
+        "call": rules.call_name(next_number) if next_number is not None else "no number left",
+    }
+
+
+def speech(command: Command, *, target: str, jokes_told: int, next_number: int | None) -> str:
+    """What the robot says for ``command``: its behavior's speech template filled in."""
+    fields = speech_fields(target=target, jokes_told=jokes_told, next_number=next_number)
+    return b.REPERTOIRE.get(command.behavior).speech.format(**fields)
 
 
 def _player_event(player: Player, text: str) -> Event:

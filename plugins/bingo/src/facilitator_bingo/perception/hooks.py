@@ -5,6 +5,8 @@
 - the card reader (:class:`~facilitator_bingo.perception.reader.CardReader`);
 - the help-request detector (:class:`~facilitator_bingo.perception.requests.RequestDetector`)
   with seats from the room layout, a saved calibration, or a calibration frame;
+- the simulated room (:class:`~facilitator_bingo.perception.room.BingoRoom`): camera and IR
+  frames of a simulated game, for running the robot side without a room;
 - player identity from the card and the seat: card ``card-N`` is dealt to seat ``N - 1``, as
   in the simulator. No face recognizer is built in; :meth:`identity_recognizer` is where one
   would be returned.
@@ -26,6 +28,7 @@ from facilitator.perception import (
 from facilitator_bingo.rules import session_cards
 
 if TYPE_CHECKING:
+    from facilitator_bingo.perception.room import BingoRoom
     from facilitator_bingo.perception.seats import SeatMap
 
 _CARD_ID = re.compile(r"^card-(\d+)$")
@@ -134,6 +137,13 @@ class BingoPerception(Perception):
             except DataFileError as exc:
                 raise DataFileError(f"{seats}: {exc}") from None
         return SeatMap.load(seats)
+
+    def room_renderer(self, *, players: int) -> "BingoRoom":
+        """Camera and IR frames of a simulated game of ``players`` players; the IR camera sees
+        their seats where :meth:`request_detector` expects them for ``players``."""
+        from facilitator_bingo.perception.room import BingoRoom
+
+        return BingoRoom(self.seat_map(players=players))
 
     def identity_recognizer(self) -> IdentityRecognizer | None:
         """None: the card's identifier and the seat identify Bingo players."""

@@ -5,7 +5,9 @@ varied size, colour, opacity and position in the cell, never perfectly round —
 room scene: seen with perspective up to 40°, at any rotation and scale, under uneven tinted
 light, through a blurring lens and a noisy sensor, saved as JPEG, perhaps with a hand or an
 object over it or half out of the frame. Each photo comes with the truth: which numbers carry
-markers, the card's user activity state, and whether the card can be read at all.
+markers, the card's user activity state, and whether the card can be read at all. The markers
+are either made up to put a card in a chosen state (:func:`make_photo`) or those a game has put
+on it (:func:`photograph`).
 
 A photo is either clearly readable (every cell and fiducial in view, uncovered, large and sharp
 enough) or clearly not (a cell a quarter covered, a fiducial cut, cells under 11 pixels, blur
@@ -13,7 +15,7 @@ over a third of a cell); placements in between are drawn again, so the truth is 
 """
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from typing import Final, Literal
 
@@ -259,17 +261,58 @@ def make_photo(
     """A photo of ``cards`` (slot, card) in ``states``; ``kind`` picks the distortion.
 
     The kind applies to the first card; others (``several``, ``several_covered``) are plain.
+    Markers and calls are made up to give each card its state.
     """
+    _check_kind(kind)
+    while True:
+        called, marks = dress_cards(rng, [card for _, card in cards], states)
+        dressed = [(slot, card, m) for (slot, card), m in zip(cards, marks, strict=True)]
+        photo = _render(rng, kind, dressed, called, size)
+        if photo is not None:
+            return photo
+
+
+def photograph(
+    rng: np.random.Generator,
+    kind: str,
+    cards: Sequence[tuple[int, Card, Collection[int]]],
+    called: Sequence[int],
+    *,
+    size: tuple[int, int] = FRAME_SIZE,
+) -> SyntheticPhoto:
+    """A photo of ``cards`` (slot, card, the numbers carrying markers) after ``called``.
+
+    As :func:`make_photo`, but the markers and calls are given, as a game has them.
+    """
+    _check_kind(kind)
+    for _, card, numbers in cards:
+        if stray := sorted(set(numbers) - card.numbers):
+            raise ValueError(f"{card.card_id} has no {', '.join(map(str, stray))} to mark")
+    marked = [(slot, card, tuple(sorted(numbers))) for slot, card, numbers in cards]
+    while True:
+        photo = _render(rng, kind, marked, tuple(called), size)
+        if photo is not None:
+            return photo
+
+
+def _check_kind(kind: str) -> None:
     if kind not in KINDS:
         raise ValueError(f"unknown photo kind {kind!r}; expected one of {', '.join(KINDS)}")
-    called, marks = dress_cards(rng, [card for _, card in cards], states)
+
+
+def _render(
+    rng: np.random.Generator,
+    kind: str,
+    cards: Sequence[tuple[int, Card, tuple[int, ...]]],
+    called: tuple[int, ...],
+    size: tuple[int, int],
+) -> SyntheticPhoto | None:
+    """The photo, or None when an out-of-view card came out readable after all (draw again)."""
     first_kind = "hand" if kind == "several_covered" else kind
     placement_kind = first_kind if first_kind == "out_of_view" else "plain"
     if first_kind in ("perspective", "far", "near", "tiny"):
         placement_kind = first_kind
-    placed = _place(
-        rng, placement_kind, [(s, c, m) for (s, c), m in zip(cards, marks, strict=True)], size
-    )
+    placed = _place(rng, placement_kind, cards, size)
     image = scene.table_top(rng, size)
     keep_out = np.zeros(size[::-1], np.uint8)
     for item in placed:
@@ -336,7 +379,7 @@ def make_photo(
                     seen[1:_FIDUCIAL_LABEL].min() > 0.75
                     and seen[_FIDUCIAL_LABEL:_PAPER_LABEL].min() > 0.6
                 ):
-                    return make_photo(rng, kind, cards, states, size=size)
+                    return None
             elif hidden[1:_PAPER_LABEL].max() > 0:
                 reason = "covered"
             elif first_kind == "tiny":
