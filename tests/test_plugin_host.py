@@ -242,3 +242,31 @@ def test_data_modules_import_no_heavy_library(module: str) -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60
     )
     assert done.stdout.strip() == "none"
+
+
+TAKES_LOCAL = """
+from facilitator.hookspecs import hookimpl
+
+
+def rover(settings):
+    '''A rover that claims a name another plugin has.'''
+
+
+@hookimpl
+def facilitator_register_robot_backends(register):
+    register("rover", rover)
+    register("simulator", rover)
+"""
+
+
+def test_a_robot_backend_name_taken_twice_is_reported(install: Install) -> None:
+    install("rovers", TAKES_LOCAL)
+    host = PluginHost()
+    backends = host.robot_backends()
+    assert backends["simulator"].plugin == "builtin"
+    assert backends["rover"].plugin == "rovers"
+    assert backends["rover"].summary == "A rover that claims a name another plugin has."
+    (failure,) = [f for f in host.failures if f.name == "rovers"]
+    assert "robot backend 'simulator' is already supplied by plugin 'builtin'" in failure.error
+    with pytest.raises(FacilitatorError, match="unknown robot 'tank'"):
+        host.robot_backend("tank")
