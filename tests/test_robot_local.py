@@ -22,9 +22,12 @@ from facilitator_hardware.local import local_robot
 BINGO = default_host().activity("bingo")
 
 
-def frames(folder: Path, *, requests: set[int], count: int, looks: int = 3) -> Path:
-    """``count`` IR frames (and enough camera frames for them) of a room of four where
-    ``requests`` seats ask for help."""
+def frames(folder: Path, *, requests: set[int], steps: int) -> Path:
+    """Frames for ``steps`` steps of a room of four where ``requests`` seats ask for help.
+
+    Each step the robot takes two IR frames and, beside a player asking for help, up to four
+    camera frames.
+    """
     simulator = BINGO.simulator()
     simulator.reset(seed=0, players=4)
     world = simulator.world
@@ -41,10 +44,9 @@ def frames(folder: Path, *, requests: set[int], count: int, looks: int = 3) -> P
     rng = np.random.default_rng(1)
     (folder / "camera").mkdir(parents=True)
     (folder / "ir").mkdir()
-    for index in range(count):
+    for index in range(steps * 2):
         cv2.imwrite(str(folder / "ir" / f"{index:03d}.png"), renderer.ir(world, rng))
-    # The robot looks again at a card it cannot read: up to ``looks`` camera frames a step.
-    for index in range(count * looks):
+    for index in range(steps * 4):
         cv2.imwrite(str(folder / "camera" / f"{index:03d}.png"), renderer.camera(world, rng))
     return folder
 
@@ -55,7 +57,7 @@ class Log(list):
 
 
 def test_the_local_robot_reads_replayed_cameras_then_pauses_when_they_fall_silent(tmp_path):
-    folder = frames(tmp_path, requests={2}, count=3)
+    folder = frames(tmp_path, requests={2}, steps=3)
     log = Log()
     supervisor = Supervisor(announce=log, attended=False)
     settings = RobotSettings(
@@ -75,7 +77,7 @@ def test_the_local_robot_reads_replayed_cameras_then_pauses_when_they_fall_silen
     )
     assert went.observation.robot.at_user == "p3"
     assert any("arrived" in e.text for e in went.events)
-    with pytest.raises(SessionStopped):  # the IR folder holds no fourth frame
+    with pytest.raises(SessionStopped):  # the IR folder holds no frame for a fourth step
         robot.perform(Command(behavior="encourage", target="p3"), repertoire.get("encourage"))
     assert any("sent no frame" in line for line in log)
     robot.close()

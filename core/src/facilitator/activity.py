@@ -34,6 +34,9 @@ class StepResult:
     """
 
     __slots__ = ("_world", "events", "observation")
+    _world: "WorldState | Callable[[], WorldState]"
+    observation: Observation
+    events: tuple[Event, ...]
 
     def __init__(
         self,
@@ -52,9 +55,11 @@ class StepResult:
     @property
     def world(self) -> WorldState:
         """The world state after the command."""
-        if not isinstance(self._world, WorldState):
-            object.__setattr__(self, "_world", self._world())
-        return self._world  # type: ignore[return-value]
+        world = self._world
+        if not isinstance(world, WorldState):
+            world = world()
+            object.__setattr__(self, "_world", world)
+        return world
 
     @property
     def done(self) -> bool:

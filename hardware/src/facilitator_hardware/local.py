@@ -121,7 +121,7 @@ def _navigator(settings: RobotSettings, room: RoomFile) -> Navigator:
 
 
 #: The ``--option KEY=VALUE`` settings this backend takes.
-OPTIONS = ("sensor_timeout", "nav_timeout", "silence_limit", "looks", "speedup")
+OPTIONS = ("sensor_timeout", "nav_timeout", "silence_limit", "looks", "ir_frames", "speedup")
 
 
 def _timing(options: dict[str, str]) -> Timing:
@@ -137,6 +137,7 @@ def _timing(options: dict[str, str]) -> Timing:
         navigation=_float(options, "nav_timeout", defaults.navigation),
         silence=_float(options, "silence_limit", defaults.silence),
         looks=int(_float(options, "looks", defaults.looks)),
+        ir_frames=int(_float(options, "ir_frames", defaults.ir_frames)),
     )
 
 

@@ -24,7 +24,13 @@ from facilitator.errors import FacilitatorError
 from facilitator.interaction import Performed
 from facilitator.memory import NavigationGoal, Performance, RobotMemory
 from facilitator.models import OCCLUDED, Behavior, Command, Event, Observation
-from facilitator.perception import Frame, Perception, RequestReading, perception_of
+from facilitator.perception import (
+    AssistanceRequest,
+    Frame,
+    Perception,
+    RequestReading,
+    perception_of,
+)
 from facilitator.supervision import Supervisor
 from facilitator_hardware.cameras import Camera
 from facilitator_hardware.display import Display
@@ -79,8 +85,11 @@ class Timing:
     navigation: float = 60.0
     #: How long a silent sensor may keep an unattended robot paused before it stops.
     silence: float = 30.0
-    #: Frames the robot looks at when it stands beside a player whose state it cannot read.
-    looks: int = 3
+    #: Camera frames the robot may take, beside a player, to read their state: it takes the
+    #: state two frames agree on, and counts the material out of view if none do.
+    looks: int = 4
+    #: IR frames per step; a seat asks for help when any of them shows its signal.
+    ir_frames: int = 2
 
 
 @dataclass
@@ -88,6 +97,7 @@ class Measures:
     """What the robot measured of itself: from a frame's arrival to the command it led to."""
 
     frame_to_command: list[float] = field(default_factory=list)
+    #: Camera frames taken beyond the first, to confirm or find a player's state.
     looks_again: int = 0
 
 
@@ -233,17 +243,43 @@ class SensedRobot:
     # --- sensing ----------------------------------------------------------------------------
 
     def _sense(self, observation: Observation) -> Observation:
-        requests = self.detector.detect(self._frame(self.drivers.ir_camera, "IR camera"))
+        requests = self._requests()
         sensed = self._look(observation, requests)
-        # A card seen at a bad angle or half covered for a moment: look again before calling
-        # it occluded, as a person would.
+        beside = sensed.beside
+        if beside is None or not beside.assistance_request:
+            return sensed
+        # One frame can mislead: a card at a bad angle unread, or one half under a hand read
+        # wrongly. Helping a player, the robot takes the state two frames agree on, as a person
+        # would look twice, and counts the card out of view if no two of its looks agree.
+        seen = [beside.activity_state]
         for _ in range(self.timing.looks - 1):
-            beside = sensed.beside
-            if beside is None or beside.activity_state != OCCLUDED:
-                break
             self.measures.looks_again += 1
             sensed = self._look(observation, requests)
-        return sensed
+            assert sensed.beside is not None
+            state = sensed.beside.activity_state
+            if state != OCCLUDED and state in seen:
+                return sensed
+            seen.append(state)
+        return self._look_away(sensed)
+
+    def _look_away(self, sensed: Observation) -> Observation:
+        """``sensed`` with the state of the player beside the robot unread (no two looks agree)."""
+        beside = sensed.beside
+        assert beside is not None
+        users = tuple(
+            u.model_copy(update={"activity_state": OCCLUDED}) if u.id == beside.id else u
+            for u in sensed.users
+        )
+        return sensed.model_copy(update={"users": users})
+
+    def _requests(self) -> RequestReading:
+        """The seats asking for help in any of the step's IR frames (a frame can miss one)."""
+        seats: dict[int, AssistanceRequest] = {}
+        for _ in range(self.timing.ir_frames):
+            frame = self._frame(self.drivers.ir_camera, "IR camera")
+            for request in self.detector.detect(frame).requests:
+                seats.setdefault(request.seat, request)
+        return RequestReading(requests=tuple(seats[s] for s in sorted(seats)))
 
     def _look(self, observation: Observation, requests: RequestReading) -> Observation:
         frame = self._frame(self.drivers.camera, "camera")

@@ -87,10 +87,11 @@ def run(args: argparse.Namespace) -> int:
     """Run the session and print Table I."""
     import sys
 
-    from facilitator.cli.common import activity, players, positive, progress, write_json
+    from facilitator.cli.common import activity, players, positive, write_json
     from facilitator.cli.facilitate import print_table_one
     from facilitator.console import HELP, Console
     from facilitator.errors import FacilitatorError
+    from facilitator.interaction import StepRecord
     from facilitator.plugins import default_host
     from facilitator.policy import Policy
     from facilitator.recording import TrajectoryWriter
@@ -113,8 +114,8 @@ def run(args: argparse.Namespace) -> int:
     def announce(message: str) -> None:
         print(f"robot: {message}", file=sys.stderr, flush=True)
 
-    supervisor = Supervisor(announce=announce)
     interactive = sys.stdin.isatty() or args.confirm_unsure or not simulated
+    supervisor = Supervisor(announce=announce, attended=interactive)
     console = Console(
         supervisor, chosen.repertoire(), sys.stdin, announce=announce, stop_at_end=not simulated
     )
@@ -126,6 +127,7 @@ def run(args: argparse.Namespace) -> int:
         ask=console.ask, options=_options(args.option),
     )  # fmt: skip
     robot = backend.factory(settings)
+    _stop_on_interrupt(supervisor)
     if interactive:
         announce(HELP)
         console.start()
@@ -136,17 +138,15 @@ def run(args: argparse.Namespace) -> int:
             paths[game].unlink(missing_ok=True)
         return TrajectoryWriter.create(paths[game], header)
 
+    def seen(record: StepRecord) -> None:
+        console.watch(record.turn.outcome.observation)
+
     try:
-        with progress("facilitating") as update:
-            system, report = run_session(
-                chosen, policy, robot, supervisor, games=games, players=count, seed=args.seed,
-                record=writer, confirm=console.confirm if args.confirm_unsure else None,
-                on_step=lambda r: (console.watch(r.turn.outcome.observation),
-                                   update(report_games(r), games)),
-            )  # fmt: skip
-    except KeyboardInterrupt:
-        supervisor.stop()
-        raise
+        system, report = run_session(
+            chosen, policy, robot, supervisor, games=games, players=count, seed=args.seed,
+            record=writer, confirm=console.confirm if args.confirm_unsure else None,
+            on_step=seen,
+        )  # fmt: skip
     finally:
         robot.close()
     tally = system.tally
@@ -184,9 +184,16 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def report_games(record: object) -> int:
-    """Games begun so far, for the progress bar."""
-    return int(getattr(record, "game", 0)) + 1
+def _stop_on_interrupt(supervisor) -> None:
+    """Ctrl+C stops the robot like 's': the loop unwinds, Table I so far is printed."""
+    import signal
+    import threading
+
+    def interrupted(signum, frame) -> None:
+        # Stop from another thread: the handler may run while this one holds a driver's lock.
+        threading.Thread(target=supervisor.stop, name="stop", daemon=True).start()
+
+    signal.signal(signal.SIGINT, interrupted)
 
 
 def _check_outputs(paths: list[Path], *, force: bool) -> None:
