@@ -11,6 +11,7 @@ import contextlib
 import json
 import os
 import secrets
+import stat
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TypeVar, overload
@@ -134,9 +135,27 @@ def json_error_position(data: bytes | str) -> tuple[int, int, str] | None:
     return None
 
 
+def check_regular(path: Path, what: str) -> None:
+    """One ``DataFileError`` line unless ``path`` is a regular file (or a link to one).
+
+    A FIFO, device or socket is refused before it is opened: reading one could block for ever.
+    """
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise DataFileError(f"{path}: not found; give the path of {what}") from None
+    except OSError as exc:
+        raise DataFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    if stat.S_ISDIR(mode):
+        raise DataFileError(f"{path}: is a folder; give the path of {what}")
+    if not stat.S_ISREG(mode):
+        raise DataFileError(f"{path}: is not a regular file; give the path of {what}")
+
+
 def read_bytes(path: Path, what: str) -> bytes:
     """The bytes of ``path``, or one ``DataFileError`` line saying what went wrong and what
     to give instead (``what`` names it with its article: "a policy file")."""
+    check_regular(Path(path), what)
     try:
         return Path(path).read_bytes()
     except FileNotFoundError:
@@ -163,7 +182,11 @@ def read_json_model(path: Path, adapter_or_model: Any, what: str) -> Any:
     or ``<path>: <field path>: <message>``.
     """
     path = Path(path)
-    data = read_bytes(path, f"a {what} file")
+    return parse_json_model(path, read_bytes(path, f"a {what} file"), adapter_or_model, what)
+
+
+def parse_json_model(path: Path, data: bytes, adapter_or_model: Any, what: str) -> Any:
+    """Validate ``data``, read from ``path``, as :func:`read_json_model` does."""
     if not data.strip():
         raise DataFileError(f"{path}: empty file; expected a {what} file")
     is_model = isinstance(adapter_or_model, type) and issubclass(adapter_or_model, BaseModel)

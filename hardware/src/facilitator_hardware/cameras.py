@@ -15,9 +15,7 @@ IR cameras (``ir=True``) give grey (height, width) frames; colour cameras BGR on
 """
 
 import math
-import os
 import re
-import stat
 import threading
 import time
 from pathlib import Path
@@ -27,7 +25,7 @@ import cv2
 import numpy as np
 
 from facilitator.errors import DataFileError, FacilitatorError
-from facilitator.jsonio import read_bytes
+from facilitator.jsonio import check_regular, read_bytes
 from facilitator.perception import Frame, FrameError, check_frame
 
 #: Image files a :class:`FolderCamera` replays, by suffix.
@@ -85,7 +83,7 @@ class VideoCamera:
         self.ir = ir
         self._is_file = isinstance(source, str) and not _URL.match(source)
         if self._is_file:
-            _check_regular(Path(str(source)), "a video file")
+            check_regular(Path(str(source)), "a video file")
         self._capture = _open_capture(source, self._name())
         ok, first = self._capture.read()
         if not ok or first is None:
@@ -270,14 +268,14 @@ def _images_of(folder: Path) -> tuple[Path, ...]:
         suffixes = ", ".join(sorted(IMAGE_SUFFIXES))
         raise DataFileError(f"{folder}: holds no images ({suffixes}); give a folder of frames")
     for path in images:
-        _check_regular(path, "an image")
+        check_regular(path, "an image")
     return images
 
 
 def load_image(path: Path, *, ir: bool = False) -> Frame:
     """An image file as a frame (grey for ``ir``); one clear ``DataFileError`` otherwise."""
     path = Path(path)
-    _check_regular(path, "an image")
+    check_regular(path, "an image")
     data = read_bytes(path, "an image file")
     image = (
         cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED) if data else None
@@ -304,17 +302,3 @@ def open_camera(spec: str, *, ir: bool = False) -> Camera:
     if not _URL.match(spec) and Path(spec).is_dir():
         return FolderCamera(spec, ir=ir)
     return VideoCamera(spec, ir=ir)
-
-
-def _check_regular(path: Path, what: str) -> None:
-    """Refuse a missing path, a folder, and a FIFO, device or socket (reading one could block)."""
-    try:
-        mode = os.stat(path).st_mode
-    except FileNotFoundError:
-        raise DataFileError(f"{path}: not found; give the path of {what}") from None
-    except OSError as exc:
-        raise DataFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
-    if stat.S_ISDIR(mode):
-        raise DataFileError(f"{path}: is a folder; give the path of {what}")
-    if not stat.S_ISREG(mode):
-        raise DataFileError(f"{path}: is not a regular file; give the path of {what}")

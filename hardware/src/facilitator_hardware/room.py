@@ -15,7 +15,6 @@ file says it may.
 """
 
 import json
-import os
 import stat
 from collections.abc import Sequence
 from pathlib import Path
@@ -27,7 +26,7 @@ from facilitator.errors import DataFileError, FacilitatorError
 from facilitator.jsonio import (
     atomic_write_text,
     describe_validation_error,
-    json_error_position,
+    parse_json_model,
     read_bytes,
 )
 from facilitator.memory import NavigationGoal
@@ -141,27 +140,13 @@ def room_from_layout(
 def load_room(path: Path) -> RoomFile:
     """Read a room file; every problem is one ``DataFileError`` line naming file and field."""
     path = Path(path)
-    _check_regular(path, "a room file")
     data = read_bytes(path, "a room file")
     if len(data) > MAX_BYTES:
         raise DataFileError(f"{path}: {len(data)} bytes is too large for a room file")
-    if not data.strip():
-        raise DataFileError(f"{path}: empty file; expected a room file")
     depth = nesting_depth(data)
     if depth > MAX_DEPTH:
         raise DataFileError(f"{path}: nested {depth} deep; a room file nests at most {MAX_DEPTH}")
-    try:
-        return ROOM_ADAPTER.validate_json(data)
-    except ValidationError as exc:
-        if exc.errors()[0]["type"] == "json_invalid":
-            position = json_error_position(data)
-            if position is not None:
-                line, column, reason = position
-                raise DataFileError(
-                    f"{path}: not valid JSON at line {line} column {column} ({reason}); "
-                    "expected a room file"
-                ) from None
-        raise DataFileError(f"{path}: {describe_validation_error(exc)}") from None
+    return parse_json_model(path, data, ROOM_ADAPTER, "room")
 
 
 def save_room(path: Path, room: RoomFile, *, force: bool = False) -> None:
@@ -202,13 +187,3 @@ def nesting_depth(data: bytes) -> int:
         elif byte in (0x5D, 0x7D):  # ] }
             depth -= 1
     return deepest
-
-
-def _check_regular(path: Path, what: str) -> None:
-    """Refuse a FIFO, device or socket before reading it: reading one could block forever."""
-    try:
-        mode = os.stat(path).st_mode
-    except OSError:
-        return  # read_bytes reports a missing or unreadable file in its own words
-    if not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
-        raise DataFileError(f"{path}: is not a regular file; give the path of {what}")
