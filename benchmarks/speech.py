@@ -1,6 +1,8 @@
 """Speech identification benchmark: accuracy, false accepts, real-time factor and latency.
 
-For every installed activity, builds a corpus with espeak-ng: every phrase of every behavior
+For every installed activity, builds a corpus with espeak-ng (the library bundled with
+facilitator, each recording spoken by a fresh process as espeak-ng's command line would, so
+the corpus is the same whatever order it is made in): every phrase of every behavior
 (followed by a player of the session where the behavior takes one: names and "player N" in
 turn) and every control word, each spoken by 6 voices at 3 rates; 123 sentences that are not
 commands, each spoken by all 6 voices; and 45 non-speech sounds (coughs, claps, knocks).
@@ -29,7 +31,6 @@ import argparse
 import hashlib
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -157,10 +158,8 @@ def speak(item: Item, cache: Path) -> np.ndarray:
     path = cache / f"{key}.wav"
     if not path.exists():
         tmp = path.with_suffix(".tmp.wav")
-        subprocess.run(
-            ["espeak-ng", "-v", item.voice, "-s", str(item.rate), "-w", str(tmp), item.text],
-            check=True,
-        )
+        spoken = ["-v", item.voice, "-s", str(item.rate), "-w", str(tmp), "--", item.text]
+        subprocess.run([sys.executable, "-m", "facilitator.espeak", *spoken], check=True)
         os.replace(tmp, path)
     return read_wav(path).astype(np.float64)
 
@@ -417,8 +416,13 @@ def main() -> int:
     parser.add_argument("--json", type=Path, help="also write the figures here")
     parser.add_argument("--fit", action="store_true", help="fit the confidence model instead")
     args = parser.parse_args()
-    if shutil.which("espeak-ng") is None:
-        print("speech benchmark: espeak-ng is not installed (apt-get install espeak-ng)")
+    from facilitator import espeak
+    from facilitator.errors import FacilitatorError
+
+    try:
+        espeak.phonemes("ready")  # loads the bundled library: one line now if it cannot
+    except FacilitatorError as exc:
+        print(f"speech benchmark: {exc}")
         return 2
     load = os.getloadavg()[0]
     items = build_items(args.fit, args.quick)

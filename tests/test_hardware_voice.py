@@ -4,7 +4,8 @@ Speech is checked as speech: its length suits the text, it is not silent, and Po
 (the project's own command recognizer) understands the commands it says. The WAV voice is
 checked for valid, numbered files that never replace another. The sound-card voice plays into
 a real PortAudio device where ALSA can make one without a sound card: its ``file`` plugin
-records what is played, so the test hears what the robot said.
+records what is played, so the test hears what the robot said. Tests of the sound card are
+skipped where the PortAudio library is not installed.
 """
 
 import builtins
@@ -20,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_speech_audio import needs_portaudio
 from test_speech_recognizer import hear, meanings
 
 from facilitator.errors import FacilitatorError
@@ -156,17 +158,18 @@ def test_the_library_loads_on_first_use_and_importing_stays_light():
         """
         import sys
         from pathlib import Path
+        from facilitator import espeak
         import facilitator_hardware.voice as voice
         loaded = lambda: Path("/proc/self/maps").read_text().count("libespeak-ng")
-        print(loaded() > 0, "sounddevice" in sys.modules)
-        voice.synthesize("one"); first = voice._ENGINE
+        print(loaded() > 0, espeak.loaded(), "sounddevice" in sys.modules)
+        voice.synthesize("one"); first = espeak._ENGINE
         voice.synthesize("two")
-        print(loaded() > 0, voice._ENGINE is first)
+        print(loaded() > 0, espeak.loaded(), espeak._ENGINE is first)
         """
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=30)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["False", "False", "True", "True"]
+    assert done.stdout.split() == ["False", "False", "False", "True", "True", "True"]
 
 
 # --- voices --------------------------------------------------------------------------------
@@ -249,6 +252,7 @@ def test_speech_that_is_no_command_is_not_understood(recognizer):
 # --- the sound card ------------------------------------------------------------------------
 
 
+@needs_portaudio
 def test_a_missing_output_device_is_one_clear_line():
     with pytest.raises(FacilitatorError) as caught:
         SoundCardVoice("no-such-speaker")
@@ -257,6 +261,7 @@ def test_a_missing_output_device_is_one_clear_line():
     assert "--mute" in message and "\n" not in message
 
 
+@needs_portaudio
 def test_no_default_output_device_is_one_clear_line():
     import sounddevice
 
@@ -349,6 +354,7 @@ def played(tmp_path_factory) -> tuple[dict, Path]:
     return report, raw
 
 
+@needs_portaudio
 def test_the_sound_card_voice_plays_speech_the_recognizer_understands(played, recognizer):
     report, raw = played
     recorded = np.fromfile(raw.with_name(raw.name + ".joke"), dtype="<i2")
@@ -358,6 +364,7 @@ def test_the_sound_card_voice_plays_speech_the_recognizer_understands(played, re
     assert meanings(hear(recognizer, resample(recorded, rate))) == ["joke"]
 
 
+@needs_portaudio
 def test_stop_from_another_thread_interrupts_the_sound_card_voice(played):
     report, _ = played
     assert not report["alive"] and report["stop_s"] < 0.2

@@ -1,5 +1,9 @@
 """Audio input: WAV files at any common rate become 16 kHz mono, bad files get one clear line,
-and a missing microphone or PortAudio library is reported without a traceback."""
+and a missing microphone or PortAudio library is reported without a traceback.
+
+:data:`needs_portaudio` marks tests elsewhere that need a real PortAudio: the system library
+``sounddevice`` loads is no Python package, so a machine set up with pip alone may lack it.
+"""
 
 import builtins
 import wave
@@ -27,6 +31,22 @@ def write_wav(path: Path, samples: np.ndarray, rate: int, *, width: int = 2, cha
         out.setframerate(rate)
         out.writeframes(raw)
     return path
+
+
+def _portaudio_missing() -> bool:
+    try:
+        import sounddevice  # noqa: F401
+    except OSError:  # how sounddevice says it found no PortAudio library
+        return True
+    return False
+
+
+#: Marks a test that needs a real PortAudio; it is skipped where the library is not installed.
+needs_portaudio = pytest.mark.skipif(
+    _portaudio_missing(),
+    reason="needs the PortAudio system library, which is not installed (libportaudio2 on "
+    "Debian and Ubuntu); the tests with a stand-in device run without it",
+)
 
 
 def tone(freq: float, rate: int, seconds: float = 1.0, amplitude: float = 8000) -> np.ndarray:

@@ -158,7 +158,7 @@ def test_given_pronunciations_win_and_are_checked():
 
 def test_espeak_works_out_a_name_the_dictionary_lacks():
     phones = espeak_phones("siobhan")
-    assert phones is not None, "espeak-ng is needed for this test (apt-get install espeak-ng)"
+    assert phones is not None
     assert check_phones("siobhan", phones) == phones
     assert phones.split()[0] == "S" or phones.split()[0] == "SH"
 

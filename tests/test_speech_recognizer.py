@@ -4,11 +4,17 @@ Every phrase of every installed activity's behaviors (with a player where the be
 one) and every control word is spoken by several voices at several rates and must come back as
 exactly its command; sentences that are not commands, and coughs, must come back as "not
 understood". Recordings go through the same endpointer as the microphone.
+
+The speech comes from the espeak-ng library bundled with facilitator, written to WAV files as
+espeak-ng's command line writes them (16-bit mono, 22050 Hz), each by a fresh process so a
+recording does not depend on which tests spoke before it (see :mod:`facilitator.espeak`).
 """
 
 import math
-import shutil
+import os
 import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -47,16 +53,18 @@ OTHER_SENTENCES = (
 
 def espeak(folder: Path, text: str, voice: str = "en-us", rate: int = 150) -> Path:
     """``text`` spoken by espeak-ng into a WAV file in ``folder`` (22050 Hz, as it writes)."""
-    program = shutil.which("espeak-ng")
-    if program is None:
-        pytest.fail(
-            "espeak-ng is not installed: the speech tests need it (apt-get install espeak-ng)"
-        )
     path = folder / f"{voice}-{rate}-{text.replace(' ', '_')[:60]}.wav"
     if not path.exists():
-        command = [program, "-v", voice, "-s", str(rate), "-w", str(path), text]
-        subprocess.run(command, check=True, timeout=30, capture_output=True)
+        command = [sys.executable, "-m", "facilitator.espeak", "-v", voice, "-s", str(rate)]
+        subprocess.run([*command, "-w", str(path), "--", text], check=True, timeout=30)
     return path
+
+
+def espeak_all(folder: Path, said: list[tuple[str, str, int]]) -> None:
+    """Speak every (text, voice, rate) of ``said`` into ``folder`` at once, a process a core:
+    each recording needs a process of its own, and they need not wait for each other."""
+    with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+        list(pool.map(lambda item: espeak(folder, *item), said))
 
 
 def hear(recognizer: CommandRecognizer, samples: np.ndarray) -> list[SpeechResult]:
@@ -123,8 +131,10 @@ def test_every_phrase_and_control_word_is_identified(session, audio):
     """Each sentence must come back as its command for most voices; a voice the model hears
     less well may miss a few (docs/speech.md names the known confusions)."""
     activity, players, recognizer = session
+    said = said_commands(activity, players)
+    espeak_all(audio, [(sentence, voice, rate) for sentence, _ in said for voice, rate in VOICES])
     missed: dict[str, list[str]] = {}
-    for sentence, meaning in said_commands(activity, players):
+    for sentence, meaning in said:
         for voice, rate in VOICES:
             results = hear(recognizer, read_wav(espeak(audio, sentence, voice, rate)))
             if meanings(results) != [meaning]:
@@ -139,6 +149,7 @@ def test_every_phrase_and_control_word_is_identified(session, audio):
 @pytest.mark.parametrize(("voice", "rate"), VOICES[:2])
 def test_sentences_that_are_not_commands_are_not_understood(session, audio, voice, rate):
     _, _, recognizer = session
+    espeak_all(audio, [(sentence, voice, rate) for sentence in OTHER_SENTENCES])
     accepted = []
     for sentence in OTHER_SENTENCES:
         results = hear(recognizer, read_wav(espeak(audio, sentence, voice, rate)))

@@ -1,17 +1,16 @@
 """Spoken commands through the app's voice path: real espeak-ng speech, real PocketSphinx.
 
-WAV files are spoken by espeak-ng into the test's folder and given to the app as its voice
-input (as ``facilitator teach --wav`` does). Space listens in a worker thread; the command
-heard is shown for confirmation and reaches the game only after a yes, typed or spoken.
-Speech that is not a command is reported and changes nothing.
+WAV files are spoken by the bundled espeak-ng (``python -m facilitator.espeak``, its default
+voice) into the test's folder and given to the app as its voice input (as ``facilitator teach
+--wav`` does). Space listens in a worker thread; the command heard is shown for confirmation
+and reaches the game only after a yes, typed or spoken. Speech that is not a command is
+reported and changes nothing.
 """
 
 import asyncio
-import shutil
 import subprocess
+import sys
 from pathlib import Path
-
-import pytest
 
 from facilitator.models import Command
 from facilitator.tui.app import TeachingApp
@@ -23,13 +22,9 @@ from facilitator.tui.voice import VoiceInput
 
 def speak(folder: Path, name: str, text: str) -> Path:
     """``text`` spoken by espeak-ng into ``folder/name.wav``."""
-    espeak = shutil.which("espeak-ng")
-    if espeak is None:
-        pytest.fail(
-            "espeak-ng is not installed: the voice tests need it (apt-get install espeak-ng)"
-        )
     path = folder / f"{name}.wav"
-    subprocess.run([espeak, "-s", "150", "-w", str(path), text], check=True, timeout=30)
+    command = [sys.executable, "-m", "facilitator.espeak", "-s", "150", "-w", str(path)]
+    subprocess.run([*command, "--", text], check=True, timeout=30)
     return path
 
 

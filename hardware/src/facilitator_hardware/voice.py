@@ -1,9 +1,8 @@
 """The robot's voice: espeak-ng speech synthesis, spoken aloud, written to WAV files, or muted.
 
-:func:`synthesize` turns text into 16-bit mono samples with the espeak-ng library bundled in
-the ``espeakng-loader`` wheel (its own ``libespeak-ng.so`` and voice data), called through
-ctypes, so no system espeak-ng is needed. espeak-ng keeps one global state per process and is
-not thread-safe: every call goes through one lock, and the library is loaded on first use.
+:func:`synthesize` turns text into 16-bit mono samples in the robot's voice, through
+:mod:`facilitator.espeak` (the espeak-ng library bundled in the ``espeakng-loader`` wheel, so
+no system espeak-ng is needed; loaded on first use, one call at a time).
 
 Three :class:`Voice` drivers share one interface: :class:`SoundCardVoice` plays through
 ``sounddevice`` (PortAudio), :class:`WavVoice` writes each utterance as a numbered WAV file
@@ -13,7 +12,6 @@ within a fraction of a second.
 """
 
 import contextlib
-import ctypes
 import io
 import math
 import os
@@ -29,6 +27,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from facilitator import espeak
 from facilitator.errors import DataFileError, FacilitatorError
 from facilitator.jsonio import fsync_folder
 
@@ -37,191 +36,7 @@ DEFAULT_VOICE = "en-us+f3"
 #: Words per minute: a little slower than espeak-ng's 175, for older listeners.
 DEFAULT_RATE = 150
 #: The speaking rates espeak-ng supports, in words per minute.
-MIN_RATE, MAX_RATE = 80, 450
-
-# From espeak-ng's speak_lib.h.
-_AUDIO_OUTPUT_SYNCHRONOUS = 2
-_INITIALIZE_DONT_EXIT = 0x8000  # report missing data instead of ending the process
-_POS_CHARACTER = 1
-_CHARS_UTF8 = 1
-_PARAMETER_RATE = 1
-_EE_OK = 0
-_BUFFER_MS = 200  # how much audio espeak-ng hands the callback at a time
-_MAX_VOICES = 2000  # bounds walks over espeak-ng's NULL-terminated lists
-
-_SynthCallback = ctypes.CFUNCTYPE(
-    ctypes.c_int, ctypes.POINTER(ctypes.c_short), ctypes.c_int, ctypes.c_void_p
-)
-
-
-class _VoiceInfo(ctypes.Structure):
-    """espeak-ng's ``espeak_VOICE``: enough of it to see which voice was chosen."""
-
-    _fields_ = [
-        ("name", ctypes.c_char_p),
-        ("languages", ctypes.c_void_p),
-        ("identifier", ctypes.c_char_p),
-        ("gender", ctypes.c_ubyte),
-        ("age", ctypes.c_ubyte),
-        ("variant", ctypes.c_ubyte),
-        ("xx1", ctypes.c_ubyte),
-        ("score", ctypes.c_int),
-        ("spare", ctypes.c_void_p),
-    ]
-
-
-class _Espeak:
-    """The loaded library, initialised for synchronous synthesis into a Python callback."""
-
-    def __init__(self) -> None:
-        library, data = _bundled_paths()
-        try:
-            self._lib = ctypes.CDLL(library)
-        except OSError as exc:
-            raise FacilitatorError(
-                f"the robot's voice: cannot load {library} ({exc}); "
-                "reinstall it with pip install --force-reinstall espeakng-loader"
-            ) from None
-        self._data = Path(data)
-        self._declare()
-        rate = self._lib.espeak_Initialize(
-            _AUDIO_OUTPUT_SYNCHRONOUS, _BUFFER_MS, data.encode(), _INITIALIZE_DONT_EXIT
-        )
-        if rate <= 0:
-            raise FacilitatorError(
-                f"the robot's voice: espeak-ng found no voice data in {data}; "
-                "reinstall it with pip install --force-reinstall espeakng-loader"
-            )
-        #: Samples per second of everything synthesised.
-        self.sample_rate = int(rate)
-        self._chunks: list[np.ndarray] = []
-        self._cancelled: Callable[[], bool] | None = None
-        # Kept on the instance: ctypes must not free the callback while the library holds it.
-        self._callback = _SynthCallback(self._collect)
-        self._lib.espeak_SetSynthCallback(self._callback)
-        self._voice = ""
-
-    def _declare(self) -> None:
-        lib = self._lib
-        lib.espeak_Initialize.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_char_p, ctypes.c_int]
-        lib.espeak_SetSynthCallback.argtypes = [_SynthCallback]
-        lib.espeak_SetSynthCallback.restype = None
-        lib.espeak_SetVoiceByName.argtypes = [ctypes.c_char_p]
-        lib.espeak_GetCurrentVoice.restype = ctypes.POINTER(_VoiceInfo)
-        lib.espeak_ListVoices.argtypes = [ctypes.c_void_p]
-        lib.espeak_ListVoices.restype = ctypes.POINTER(ctypes.POINTER(_VoiceInfo))
-        lib.espeak_SetParameter.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int]
-        lib.espeak_Synth.argtypes = [
-            ctypes.c_char_p,
-            ctypes.c_size_t,
-            ctypes.c_uint,
-            ctypes.c_int,
-            ctypes.c_uint,
-            ctypes.c_uint,
-            ctypes.c_void_p,
-            ctypes.c_void_p,
-        ]
-
-    def _collect(self, wav: Any, count: int, events: Any) -> int:
-        if wav and count > 0:
-            self._chunks.append(np.ctypeslib.as_array(wav, shape=(count,)).copy())
-        # 1 asks espeak-ng to stop: a long text is cut short as soon as nobody wants it.
-        return 1 if self._cancelled is not None and self._cancelled() else 0
-
-    def set_voice(self, name: str) -> None:
-        """Use voice ``name`` (``language`` or ``language+variant``) from now on."""
-        if name == self._voice:
-            return
-        language, _, variant = name.partition("+")
-        variants = self._data / "voices" / "!v"
-        # A bare variant name is accepted by espeak-ng but leaves it without a language.
-        if not language or (variants / language).is_file():
-            raise _unknown_voice(name, "no language given")
-        if variant and not (variants / variant).is_file():
-            raise _unknown_voice(name, f"no variant {variant!r}")
-        # espeak-ng finds voices by file name ("en-us", "en"); a language it names only inside
-        # a voice file ("en-gb") is looked up in the list of voices, as its command line does.
-        found = self._file_speaking(language)
-        suffix = f"+{variant}" if variant else ""
-        for candidate in (name, f"{found}{suffix}" if found else None):
-            if candidate and self._lib.espeak_SetVoiceByName(candidate.encode()) == _EE_OK:
-                chosen = self._lib.espeak_GetCurrentVoice()
-                if chosen and chosen.contents.languages:
-                    self._voice = name
-                    return
-        self._voice = ""  # a failed attempt may have changed espeak-ng's voice: set it anew
-        raise _unknown_voice(name, f"no language {language!r}")
-
-    def _file_speaking(self, language: str) -> str | None:
-        """The voice file that speaks ``language`` most readily, if any."""
-        voices = self._lib.espeak_ListVoices(None)
-        best: tuple[int, str] | None = None
-        for i in range(_MAX_VOICES):
-            if not voices[i]:
-                break
-            entry = voices[i].contents
-            for priority, spoken in _languages(entry.languages):
-                if spoken == language.lower() and (best is None or priority < best[0]):
-                    best = (priority, entry.identifier.decode())
-        return best[1] if best else None
-
-    def synthesize(
-        self, text: str, voice: str, rate: int, cancelled: Callable[[], bool] | None
-    ) -> np.ndarray:
-        """``text`` spoken by ``voice`` at ``rate`` words per minute (call under the lock)."""
-        self.set_voice(voice)
-        self._lib.espeak_SetParameter(_PARAMETER_RATE, rate, 0)
-        data = text.encode("utf-8")
-        self._chunks, self._cancelled = [], cancelled
-        try:
-            result = self._lib.espeak_Synth(
-                data, len(data) + 1, 0, _POS_CHARACTER, 0, _CHARS_UTF8, None, None
-            )
-        finally:
-            chunks, self._chunks, self._cancelled = self._chunks, [], None
-        if result != _EE_OK:
-            raise FacilitatorError(f"the robot's voice: espeak-ng failed (error {result})")
-        return np.concatenate(chunks) if chunks else np.zeros(0, dtype=np.int16)
-
-
-def _languages(address: int | None) -> list[tuple[int, str]]:
-    """espeak-ng's list of (priority, language): a priority byte, the name, a NUL; 0 ends it."""
-    out: list[tuple[int, str]] = []
-    offset = 0
-    while address and len(out) < _MAX_VOICES:
-        priority = ctypes.string_at(address + offset, 1)[0]
-        if priority == 0:
-            break
-        spoken = ctypes.string_at(address + offset + 1)
-        out.append((priority, spoken.decode("utf-8", "replace").lower()))
-        offset += len(spoken) + 2
-    return out
-
-
-def _bundled_paths() -> tuple[str, str]:
-    try:
-        import espeakng_loader  # type: ignore[import-untyped]
-    except ImportError:
-        raise FacilitatorError(
-            "the robot's voice needs the espeakng-loader package (pip install espeakng-loader)"
-        ) from None
-    try:
-        return espeakng_loader.get_library_path(), espeakng_loader.get_data_path()
-    except RuntimeError as exc:
-        raise FacilitatorError(
-            f"the robot's voice: {exc}; reinstall with pip install --force-reinstall "
-            "espeakng-loader"
-        ) from None
-
-
-def _unknown_voice(name: str, why: str) -> FacilitatorError:
-    return FacilitatorError(
-        f"voice {name!r}: {why}; give an espeak-ng voice such as en-us, en-us+f3 or en+m3"
-    )
-
-
-_LOCK = threading.Lock()
-_ENGINE: _Espeak | None = None
+MIN_RATE, MAX_RATE = espeak.MIN_RATE, espeak.MAX_RATE
 
 
 def synthesize(
@@ -231,25 +46,14 @@ def synthesize(
     rate: int = DEFAULT_RATE,
     cancelled: Callable[[], bool] | None = None,
 ) -> tuple[np.ndarray, int]:
-    """``text`` as speech: (16-bit mono samples, sample rate in Hz).
+    """``text`` as speech: (16-bit mono samples, sample rate in Hz), in the robot's voice.
 
     ``voice`` is an espeak-ng voice, ``language`` or ``language+variant`` (``en-us+f3``);
     ``rate`` is in words per minute. Safe to call from several threads (they take turns).
     Text with nothing to say gives no samples. ``cancelled`` is asked after every 0.2 s of
     speech made; once it says True, synthesis ends and the speech so far is returned.
     """
-    global _ENGINE
-    if isinstance(rate, bool) or not isinstance(rate, int) or not MIN_RATE <= rate <= MAX_RATE:
-        raise FacilitatorError(
-            f"speaking rate {rate} words per minute: give one from {MIN_RATE} to {MAX_RATE}"
-        )
-    with _LOCK:
-        if _ENGINE is None:
-            _ENGINE = _Espeak()
-        if not text.strip():
-            _ENGINE.set_voice(voice)  # a bad voice is reported even with nothing to say
-            return np.zeros(0, dtype=np.int16), _ENGINE.sample_rate
-        return _ENGINE.synthesize(text, voice, rate, cancelled), _ENGINE.sample_rate
+    return espeak.synthesize(text, voice=voice, rate=rate, cancelled=cancelled)
 
 
 @runtime_checkable

@@ -3,15 +3,15 @@
 Every word comes from the acoustic model's pronunciation dictionary when it is there. A word
 it lacks (an unusual resident's name, a plugin's made-up word) takes, in order: a
 pronunciation given explicitly (``WORD=PHONES``, in the model's ARPAbet phones), then one
-worked out by espeak-ng when it is installed. Failing both, :func:`resolve` raises
+worked out by espeak-ng (the library bundled with facilitator, :mod:`facilitator.espeak`),
+mapped from its IPA to the model's phones. Failing both, :func:`resolve` raises
 :class:`~facilitator.errors.FacilitatorError` naming the word and the behavior or player that
 uses it: a grammar word without a pronunciation could never be matched.
 """
 
-import shutil
-import subprocess
 from collections.abc import Callable, Mapping
 
+from facilitator import espeak
 from facilitator.errors import FacilitatorError
 
 #: The phones of the US English acoustic model (CMU ARPAbet, without stress marks).
@@ -103,21 +103,9 @@ def ipa_to_phones(ipa: str) -> str | None:
 
 
 def espeak_phones(word: str) -> str | None:
-    """The pronunciation espeak-ng gives ``word`` (US English), or None without espeak-ng."""
-    program = shutil.which("espeak-ng")
-    if program is None:
-        return None
-    try:
-        done = subprocess.run(
-            [program, "-q", "--ipa", "-v", "en-us", "--", word],
-            capture_output=True,
-            text=True,
-            timeout=10,
-            check=True,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return ipa_to_phones(done.stdout.strip())
+    """The pronunciation espeak-ng gives ``word`` (US English), or None if its IPA holds a
+    sound the model's phones cannot express; a library that cannot load is one clear error."""
+    return ipa_to_phones(espeak.phonemes(word, voice="en-us"))
 
 
 def resolve(
@@ -142,8 +130,7 @@ def resolve(
             if phones is None:
                 raise FacilitatorError(
                     f"{source}: the word {word!r} is not in the pronunciation dictionary; "
-                    f'give it one (e.g. --pronounce {word}="..." in ARPAbet phones) or '
-                    "install espeak-ng to guess it"
+                    f'give it one (e.g. --pronounce {word}="..." in ARPAbet phones)'
                 )
             extra[word] = check_phones(word, phones)
     return extra
