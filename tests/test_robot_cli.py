@@ -153,3 +153,14 @@ def test_a_policy_for_another_activity_is_refused(tmp_path, policy) -> None:
     wrong.write_text(json.dumps(other))
     out = facilitator("run", "bingo", "--policy", str(wrong), "--robot", "local", "--room", "sim")
     assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
+
+
+def test_the_simulator_backend_runs_as_facilitate_does(tmp_path, policy) -> None:
+    table = tmp_path / "table.json"
+    out = facilitator(
+        "run", "bingo", "--policy", str(policy), "--robot", "simulator", "--games", "2",
+        "--record", str(tmp_path / "sim.jsonl"), "--json", str(table),
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert json.loads(table.read_text())["success_rate"] == 1.0
+    assert load_trajectory(tmp_path / "sim-2.jsonl").header.demonstrator == "robot:simulator"

@@ -114,7 +114,10 @@ def _navigator(settings: RobotSettings, room: RoomFile) -> Navigator:
     if not settings.drive:
         return ImmediateNavigator()
     if settings.ask is None:
-        raise FacilitatorError("moving the robot by hand needs staff at the terminal")
+        raise FacilitatorError(
+            "the local robot is moved by staff, who confirm each move at the terminal: run "
+            "it in a terminal, or add --no-drive"
+        )
     return ConfirmedNavigator(
         ask=settings.ask, announce=settings.supervisor.announce, where=room.where
     )

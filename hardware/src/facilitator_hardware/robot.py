@@ -97,6 +97,9 @@ class Measures:
     """What the robot measured of itself: from a frame's arrival to the command it led to."""
 
     frame_to_command: list[float] = field(default_factory=list)
+    #: Per step, the work of reading the step's frames, folding them in and deciding, in
+    #: seconds: from the first frame's arrival to the command, less the waits for frames.
+    step_work: list[float] = field(default_factory=list)
     #: Camera frames taken beyond the first, to confirm or find a player's state.
     looks_again: int = 0
 
@@ -151,6 +154,8 @@ class SensedRobot:
         self.detector = self.perception.request_detector(seats=seats, players=players)
         self._observation: Observation | None = None
         self._frame_at: float | None = None
+        self._first_frame_at: float | None = None
+        self._waiting = 0.0
         supervisor.on_stop(self._halt)
 
     # --- the episode runner's side ----------------------------------------------------------
@@ -173,8 +178,11 @@ class SensedRobot:
 
     def perform(self, command: Command, behavior: Behavior) -> Performed:
         """Carry out ``command``, wait for it to finish, and sense the room afterwards."""
-        if self._frame_at is not None:
-            self.measures.frame_to_command.append(time.perf_counter() - self._frame_at)
+        now = time.perf_counter()
+        if self._frame_at is not None and self._first_frame_at is not None:
+            self.measures.frame_to_command.append(now - self._frame_at)
+            self.measures.step_work.append(now - self._first_frame_at - self._waiting)
+        self._first_frame_at, self._waiting = None, 0.0
         assert self._observation is not None, "reset the robot before the first command"
         self.supervisor.check()
         plan = self.memory.perform(self._observation, command)
@@ -287,6 +295,16 @@ class SensedRobot:
         return self.memory.sense(observation, self.perception, states=states, requests=requests)
 
     def _frame(self, camera: Camera, what: str) -> Frame:
+        asked = time.perf_counter()
+        frame = self._read(camera, what)
+        self._frame_at = time.perf_counter()
+        if self._first_frame_at is None:
+            self._first_frame_at = self._frame_at
+        else:  # the wait for a later frame is the camera's time, not the robot's work
+            self._waiting += self._frame_at - asked
+        return frame
+
+    def _read(self, camera: Camera, what: str) -> Frame:
         frame = camera.read(self.timing.sensor)
         if frame is None:
             got: list[Frame] = []
@@ -302,10 +320,9 @@ class SensedRobot:
             )
             self.supervisor.hold(until=back, limit=self.timing.silence)
             if not got:  # staff resumed while the sensor is still silent: wait for it again
-                return self._frame(camera, what)
+                return self._read(camera, what)
             self.supervisor.announce(f"the {what} is back")
             frame = got[0]
-        self._frame_at = time.perf_counter()
         return frame
 
 

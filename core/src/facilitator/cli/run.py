@@ -114,17 +114,17 @@ def run(args: argparse.Namespace) -> int:
     def announce(message: str) -> None:
         print(f"robot: {message}", file=sys.stderr, flush=True)
 
-    interactive = sys.stdin.isatty() or args.confirm_unsure or not simulated
+    # Staff at a terminal (or answering unsure decisions) supervise; otherwise nobody can
+    # resume a pause, so a pause ends the session instead of waiting for ever.
+    interactive = sys.stdin.isatty() or args.confirm_unsure
     supervisor = Supervisor(announce=announce, attended=interactive)
-    console = Console(
-        supervisor, chosen.repertoire(), sys.stdin, announce=announce, stop_at_end=not simulated
-    )
+    console = Console(supervisor, chosen.repertoire(), sys.stdin, announce=announce)
     settings = RobotSettings(
         activity=chosen, players=count, supervisor=supervisor, seed=args.seed, room=room,
         simulated_room=simulated, folder=record.with_name(record.stem + "-robot"),
         mute=args.mute, drive=not args.no_drive, camera=args.camera, ir_camera=args.ir_camera,
         seats=args.seats,
-        ask=console.ask, options=_options(args.option),
+        ask=console.ask if interactive else None, options=_options(args.option),
     )  # fmt: skip
     robot = backend.factory(settings)
     _stop_on_interrupt(supervisor)
