@@ -14,6 +14,8 @@ from pathlib import Path
 import pytest
 from test_check_activity import CountingActivity
 
+import facilitator
+import facilitator.hookspecs
 from facilitator.errors import FacilitatorError, UnknownActivityError
 from facilitator.hookspecs import hookimpl
 from facilitator.plugins import BLOCK_ENV, ENTRY_POINT_GROUP, PluginFailure, PluginHost
@@ -62,6 +64,35 @@ from facilitator.hookspecs import hookimpl
 @hookimpl
 def facilitator_register_activities(register):
     register("chess")
+"""
+
+MISSPELLED = """
+from facilitator import hookimpl
+from test_check_activity import CountingActivity
+
+
+@hookimpl
+def facilitator_register_activites(register):
+    register(CountingActivity())
+
+
+@hookimpl
+def facilitator_register_robot_backends(register):
+    register("misspelled-robot", dict)
+"""
+
+WRONG_ARGUMENT = """
+from facilitator import hookimpl
+
+
+@hookimpl
+def facilitator_register_commands(register):
+    register("wrong-command")
+
+
+@hookimpl
+def facilitator_register_robot_backends(add):
+    add("wrong-robot", dict)
 """
 
 Install = Callable[[str, str], str]
@@ -270,3 +301,76 @@ def test_a_robot_backend_name_taken_twice_is_reported(install: Install) -> None:
     assert "robot backend 'simulator' is already supplied by plugin 'builtin'" in failure.error
     with pytest.raises(FacilitatorError, match="unknown robot 'tank'"):
         host.robot_backend("tank")
+
+
+def test_hookimpl_is_importable_from_the_package_as_the_same_marker() -> None:
+    from facilitator import hookimpl as from_package
+
+    assert from_package is facilitator.hookspecs.hookimpl
+    assert from_package.project_name == ENTRY_POINT_GROUP
+
+
+def test_importing_the_package_loads_no_activity_contract() -> None:
+    code = (
+        "import sys\n"
+        "from facilitator import hookimpl\n"
+        "print(','.join(m for m in ('facilitator.hookspecs', 'pydantic') if m in sys.modules)"
+        " or 'none')\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=60
+    )
+    assert done.stdout.strip() == "none"
+
+
+def test_a_misspelled_hook_is_reported_with_its_name_and_the_others_still_work(
+    install: Install,
+) -> None:
+    install("counting", WORKING)
+    install("typo", MISSPELLED)
+    host = PluginHost()
+    (failure,) = [f for f in host.failures if f.name == "typo"]
+    assert "unknown hook 'facilitator_register_activites'" in failure.error
+    assert "did you mean 'facilitator_register_activities'?" in failure.error
+    # The plugin is refused whole: its correctly named hook is not used either.
+    assert "misspelled-robot" not in host.robot_backends()
+    assert "counting-robot" in host.robot_backends()
+    assert "counting" in host.activities()  # one plugin supplies it, not two
+
+
+def test_a_misspelled_hook_in_a_registered_plugin_is_reported() -> None:
+    class Misspelled:
+        @hookimpl
+        def facilitator_register_activites(self, register: Callable[[object], None]) -> None:
+            register(CountingActivity())
+
+    host = PluginHost(load_entry_points=False)
+    host.register(Misspelled(), name="typo")
+    host.register(CountingActivityPlugin(), name="fine")
+    (failure,) = host.failures
+    assert failure.name == "typo"
+    assert "unknown hook 'facilitator_register_activites'" in failure.error
+    assert list(host.activities()) == ["counting"]
+
+
+def test_an_optional_hook_of_another_host_is_not_an_error() -> None:
+    class Optional:
+        @hookimpl(optionalhook=True)
+        def facilitator_register_songs(self, register: Callable[[object], None]) -> None:
+            """A hook some newer core may call."""
+
+    host = PluginHost(load_entry_points=False)
+    host.register(Optional(), name="optional")
+    assert host.failures == ()
+
+
+def test_a_hook_with_an_argument_the_spec_lacks_refuses_the_whole_plugin(
+    install: Install,
+) -> None:
+    install("wrong", WRONG_ARGUMENT)
+    host = PluginHost()
+    (failure,) = [f for f in host.failures if f.name == "wrong"]
+    assert "facilitator_register_robot_backends" in failure.error
+    assert "add" in failure.error
+    assert "wrong-robot" not in host.robot_backends()
+    assert "wrong-command" not in host.commands()

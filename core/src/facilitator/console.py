@@ -92,13 +92,14 @@ class Console:
 
     def ask(self, question: str) -> bool:
         """A yes/no question to staff (has the robot been moved?); True for yes."""
-        self.announce(f"{question} [Enter or y: yes · n: no]")
-        answer = self._answer()
+        answer = self._answer(f"{question} [Enter or y: yes · n: no]")
         return answer.lower() in ("", "y", "yes")
 
-    def _answer(self) -> str:
-        """The next line staff type while a question is open; a stop ends the wait."""
+    def _answer(self, prompt: str) -> str:
+        """Ask ``prompt``; the next line staff type is the answer. A stop ends the wait."""
+        # Open the question before it is shown, so a quick answer is not taken for a command.
         self._asking.set()
+        self.announce(prompt)
         try:
             while True:
                 try:
@@ -112,9 +113,8 @@ class Console:
     def confirm(self, observation: Observation, decision: Decision) -> Command | None:
         """Ask staff about an unsure decision; their command, or None to accept it."""
         self.watch(observation)
-        self.announce("Enter or y: do it · or type the right command")
         while True:
-            answer = self._answer()
+            answer = self._answer("Enter or y: do it · or type the right command")
             if answer.lower() in ("", "y", "yes"):
                 return None
             if answer.lower() in ("s", "stop"):

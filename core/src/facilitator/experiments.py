@@ -5,7 +5,8 @@
 - Scenario 2: five demonstrators give three games each; their policies are compared decision
   by decision on held-out games.
 - Scenario 3: the policy of one Scenario 2 demonstrator facilitates N games with P players,
-  reported as the paper's Table I.
+  reported as the paper's Table I, with the number of games stopped at the simulator's step
+  cap (a policy that loops would otherwise show only as a low score).
 
 "Fully correct" means: on every observation of the held-out games, played by the instructed
 demonstrator, the policy decides exactly the instructed command, target included.
@@ -20,6 +21,7 @@ from facilitator.demonstrators import ScriptedDemonstrator, demonstrate
 from facilitator.interaction import InteractionSystem
 from facilitator.models import Command, FrozenModel, Observation, Trajectory
 from facilitator.policy import Policy
+from facilitator.simulation import TIMEOUT
 from facilitator.tally import TableLine
 
 #: Names of the five Scenario 2 demonstrators.
@@ -290,7 +292,43 @@ class Scenario3(FrozenModel):
     demonstrator: str
     steps: int
     success_rate: float
+    capped_games: int = 0
     rows: list[TableLine]
+
+
+class Facilitation(FrozenModel):
+    """What a policy did in facilitated games: Table I and how many games it never ended."""
+
+    steps: int
+    success_rate: float
+    #: Games the simulator stopped at its step cap: the policy loops instead of ending them.
+    capped_games: int
+    rows: list[TableLine]
+
+
+def facilitation(
+    activity: Activity,
+    policy: Policy,
+    *,
+    games: int,
+    players: int,
+    seed: int = 0,
+    progress: Progress | None = None,
+) -> Facilitation:
+    """Run ``policy`` for ``games`` simulated games, scored as Table I."""
+    system = InteractionSystem(activity, policy)
+    records = system.iter_simulate(
+        games=games,
+        players=players,
+        seed=_FACILITATE_SEED + seed * 10_000,
+        on_game=(lambda g: progress(g, games)) if progress else None,
+    )
+    # The simulator ends a capped game with a timeout event on its last step.
+    capped = sum(any(e.kind == TIMEOUT for e in record.events) for record in records)
+    tally = system.tally
+    return Facilitation(
+        steps=tally.steps, success_rate=tally.success_rate, capped_games=capped, rows=tally.lines()
+    )
 
 
 def facilitate(
@@ -302,15 +340,14 @@ def facilitate(
     seed: int = 0,
     progress: Progress | None = None,
 ) -> tuple[int, float, list[TableLine]]:
-    """Run ``policy`` for ``games`` simulated games; (steps, success rate, Table I rows)."""
-    system = InteractionSystem(activity, policy)
-    tally = system.simulate(
-        games=games,
-        players=players,
-        seed=_FACILITATE_SEED + seed * 10_000,
-        on_game=(lambda g: progress(g, games)) if progress else None,
+    """Run ``policy`` for ``games`` simulated games; (steps, success rate, Table I rows).
+
+    :func:`facilitation` gives the same and the number of games stopped at the step cap.
+    """
+    done = facilitation(
+        activity, policy, games=games, players=players, seed=seed, progress=progress
     )
-    return tally.steps, tally.success_rate, tally.lines()
+    return done.steps, done.success_rate, done.rows
 
 
 def scenario3(
@@ -324,7 +361,7 @@ def scenario3(
     """Learn from the first Scenario 2 demonstrator, then facilitate ``games`` games."""
     trained = activity.default_players
     name, _, _, policy = scenario2_policies(activity, seed=seed, players=trained)[0]
-    steps, rate, rows = facilitate(
+    done = facilitation(
         activity, policy, games=games, players=players or trained, seed=seed, progress=progress
     )
     return Scenario3(
@@ -333,7 +370,8 @@ def scenario3(
         players=players or trained,
         trained_players=trained,
         demonstrator=name,
-        steps=steps,
-        success_rate=rate,
-        rows=rows,
+        steps=done.steps,
+        success_rate=done.success_rate,
+        capped_games=done.capped_games,
+        rows=done.rows,
     )

@@ -4,10 +4,16 @@ Plugins are found only through the ``facilitator`` entry-point group, the first-
 exactly like a third party's. Entry points load once, lazily, on first use; a plugin that
 fails to load is reported and skipped while the others keep working. Set
 ``FACILITATOR_BLOCK_PLUGINS`` to a comma-separated list of entry-point names to skip them.
+
+A plugin that does not fit the hook specs is refused as a whole, whether it came through an
+entry point or :meth:`PluginHost.register`: a marked hook implementation whose name matches
+no spec (pluggy's ``check_pending`` rule, applied to one plugin at a time) or whose arguments
+the spec does not name. Its failure names the plugin and the offending hook, and none of its
+hooks are used, so that a misspelling shows instead of half a plugin working.
 """
 
+import difflib
 import os
-from collections.abc import Callable
 from dataclasses import dataclass
 from importlib.metadata import entry_points
 from typing import TYPE_CHECKING
@@ -17,6 +23,7 @@ import pluggy
 from facilitator import builtin, hookspecs
 from facilitator.activity import Activity
 from facilitator.errors import FacilitatorError, UnknownActivityError
+from facilitator.hookspecs import PanelFactory
 
 if TYPE_CHECKING:
     from facilitator.cli.commands import CommandModule
@@ -65,18 +72,67 @@ class PluginHost:
         self._activity_failures: list[PluginFailure] = []
         self._backend_failures: list[PluginFailure] = []
         self._panel_failures: list[PluginFailure] = []
+        self._command_failures: list[PluginFailure] = []
         self._activities: dict[str, Activity] | None = None
         self._backends: dict[str, BackendEntry] | None = None
         self._commands: list[CommandModule] | None = None
-        self._panels: dict[str, Callable[[], object]] | None = None
+        self._panels: dict[str, PanelFactory] | None = None
 
     def register(self, plugin: object, name: str | None = None) -> None:
-        """Register a plugin object directly (tests, embedding scripts)."""
-        self._pm.register(plugin, name=name)
+        """Register a plugin object directly (tests, embedding scripts).
+
+        A plugin that does not fit the hook specs is reported in :attr:`failures` and not
+        used, as an installed one would be.
+        """
+        self._add(plugin, name)
         self._activities = None
         self._backends = None
         self._panels = None
         self._commands = None
+
+    def _add(self, plugin: object, name: str | None) -> None:
+        """Register ``plugin``, or refuse it whole and report why if it does not fit the specs."""
+        name = name or self._pm.get_canonical_name(plugin)
+        try:
+            if self._pm.register(plugin, name=name) is None:
+                return  # blocked
+        except pluggy.PluginValidationError as exc:
+            # pluggy keeps the hooks it had accepted before the one it refused.
+            if self._pm.get_plugin(name) is plugin:
+                self._pm.unregister(plugin)
+            self._failures.append(PluginFailure(name, "; ".join(str(exc).splitlines())))
+            return
+        unknown = self._unknown_hooks(plugin)
+        if unknown:
+            self._pm.unregister(plugin)
+            self._failures.append(PluginFailure(name, self._unknown_hooks_error(unknown)))
+
+    def _unknown_hooks(self, plugin: object) -> list[str]:
+        """Names of the plugin's hook implementations that match no spec (``check_pending``)."""
+        return sorted(
+            caller.name
+            for caller in self._pm.get_hookcallers(plugin) or ()
+            if not caller.has_spec()
+            and any(
+                impl.plugin is plugin and not impl.optionalhook for impl in caller.get_hookimpls()
+            )
+        )
+
+    def _unknown_hooks_error(self, unknown: list[str]) -> str:
+        specs = [
+            name
+            for name, caller in vars(self._pm.hook).items()
+            if isinstance(caller, pluggy.HookCaller) and caller.has_spec()
+        ]
+        described = []
+        for name in unknown:
+            close = difflib.get_close_matches(name, specs, n=1)
+            described.append(f"{name!r} (did you mean {close[0]!r}?)" if close else repr(name))
+        hooks = "hook" if len(unknown) == 1 else "hooks"
+        return (
+            f"unknown {hooks} {', '.join(described)}, so none of its hooks are used; "
+            "the hooks are listed in facilitator.hookspecs"
+        )
 
     def _ensure_loaded(self) -> None:
         if self._loaded:
@@ -92,13 +148,22 @@ class PluginHost:
             if self._pm.get_plugin(ep.name) is not None or self._pm.is_blocked(ep.name):
                 continue
             try:
-                self._pm.register(ep.load(), name=ep.name)
+                plugin = ep.load()
             except Exception as exc:  # a broken plugin must not stop the others
+                self._failures.append(PluginFailure(ep.name, f"{type(exc).__name__}: {exc}"))
+                continue
+            try:
+                self._add(plugin, ep.name)
+            except ValueError as exc:  # pluggy: the same object under two entry-point names
                 self._failures.append(PluginFailure(ep.name, f"{type(exc).__name__}: {exc}"))
 
     @property
     def failures(self) -> tuple[PluginFailure, ...]:
-        """Plugins that failed to load or to register their activities or backends."""
+        """Plugins that failed to load, did not fit the hook specs, or failed to register.
+
+        Asking gathers activities, robot backends and panels, so their failures are included;
+        command failures are included once the command line has been built.
+        """
         self.activities()
         self.robot_backends()
         self.panels()
@@ -107,6 +172,7 @@ class PluginHost:
             *self._activity_failures,
             *self._backend_failures,
             *self._panel_failures,
+            *self._command_failures,
         )
 
     def activities(self) -> dict[str, Activity]:
@@ -188,27 +254,26 @@ class PluginHost:
         self._ensure_loaded()
         if self._commands is None:
             found: list[CommandModule] = []
+            failed: list[PluginFailure] = []
             for impl in self._pm.hook.facilitator_register_commands.get_hookimpls():
                 try:
                     impl.function(register=found.append)
                 except Exception as exc:
-                    self._failures.append(
-                        PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}")
-                    )
-            self._commands = found
+                    failed.append(PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}"))
+            self._commands, self._command_failures = found, failed
         return list(self._commands)
 
-    def panels(self) -> dict[str, Callable[[], object]]:
+    def panels(self) -> dict[str, PanelFactory]:
         """Teaching-app panel factories by activity name (see ``facilitator_register_panels``).
 
         Registering imports nothing heavy; a factory imports Textual only when it is called.
         """
         self._ensure_loaded()
         if self._panels is None:
-            found: dict[str, Callable[[], object]] = {}
+            found: dict[str, PanelFactory] = {}
             failed: list[PluginFailure] = []
 
-            def register(activity_name: str, factory: Callable[[], object]) -> None:
+            def register(activity_name: str, factory: PanelFactory) -> None:
                 if not callable(factory):
                     raise TypeError(f"the panel for {activity_name!r} is not callable")
                 found[activity_name] = factory

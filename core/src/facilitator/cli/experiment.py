@@ -115,7 +115,7 @@ def _show(result, activity) -> None:
         print(f"Agreement: all five decide the same on {result.agreement:.2%} of observations")
         print(f"Identical rules: {'yes' if result.identical_rules else 'no'}")
     else:
-        from facilitator.cli.facilitate import print_table_one
+        from facilitator.cli.facilitate import print_table_one, report_capped
 
         titles = {b.name: b.title for b in activity.repertoire().behaviors}
         print_table_one(
@@ -124,6 +124,7 @@ def _show(result, activity) -> None:
             f"Table I: {result.games} games with {result.players} players, policy learned from "
             f"{result.demonstrator}'s demonstrations; {result.success_rate:.1%} as expected",
         )
+        report_capped(result.capped_games, result.games)
 
 
 def _n(value: float | int | None) -> str:

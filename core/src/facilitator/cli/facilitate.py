@@ -1,6 +1,7 @@
 """``facilitator facilitate ACTIVITY --policy FILE``: the learned policy runs simulated games."""
 
 import argparse
+import sys
 from pathlib import Path
 
 from facilitator.cli.common import add_activity
@@ -51,10 +52,19 @@ def print_table_one(rows: list, titles: dict[str, str], heading: str) -> None:
     )
 
 
+def report_capped(capped: int, games: int) -> None:
+    """Say on standard error how many games hit the step cap, so a looping policy is seen."""
+    if capped:
+        print(
+            f"{capped} of {games} game(s) stopped at the step cap: the policy loops",
+            file=sys.stderr,
+        )
+
+
 def run(args: argparse.Namespace) -> int:
     """Facilitate and print Table I."""
     from facilitator.cli.common import activity, players, positive, progress, write_json
-    from facilitator.experiments import facilitate
+    from facilitator.experiments import facilitation
     from facilitator.policy import Policy
 
     chosen = activity(args.activity)
@@ -62,22 +72,26 @@ def run(args: argparse.Namespace) -> int:
     games = positive(args.games, "--games")
     policy = Policy.load(args.policy, chosen)
     with progress("facilitating") as update:
-        steps, rate, rows = facilitate(
+        done = facilitation(
             chosen, policy, games=games, players=count, seed=args.seed, progress=update
         )
     titles = {b.name: b.title for b in chosen.repertoire().behaviors}
     print_table_one(
-        rows, titles, f"{games} games, {count} players, {steps} steps: {rate:.1%} as expected"
+        done.rows,
+        titles,
+        f"{games} games, {count} players, {done.steps} steps: {done.success_rate:.1%} as expected",
     )
+    report_capped(done.capped_games, games)
     if args.json:
         write_json(
             args.json,
             {
                 "games": games,
                 "players": count,
-                "steps": steps,
-                "success_rate": rate,
-                "rows": [r.model_dump() for r in rows],
+                "steps": done.steps,
+                "success_rate": done.success_rate,
+                "capped_games": done.capped_games,
+                "rows": [r.model_dump() for r in done.rows],
             },
         )
     return 0

@@ -7,7 +7,8 @@ who asked for help and the card is in view; otherwise that player's state is *oc
 
 The room layout, the call order, the checking of commands and the robot's speech are plain
 functions here, so the robot's memory on real sensors (:mod:`facilitator_bingo.memory`) uses
-the very same ones.
+the very same ones. Checking commands, counting steps and the step cap come from
+:class:`facilitator.simulation.BaseSimulator`.
 """
 
 import functools
@@ -15,7 +16,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from facilitator.activity import Simulator, StepResult
+from facilitator import simulation
 from facilitator.errors import FacilitatorError
 from facilitator.models import (
     OCCLUDED,
@@ -61,8 +62,11 @@ def seat_location(seat: int, players: int) -> Point:
     return Point(x=3.0, y=round(seat - (players - 1) / 2, 2))
 
 
-class BingoSimulator(Simulator):
+class BingoSimulator(simulation.BaseSimulator[Player]):
     """Simulates a Bingo game; deterministic for a seed, whatever commands it is given."""
+
+    repertoire = b.REPERTOIRE
+    max_steps = MAX_STEPS
 
     def __init__(self) -> None:
         self._players: list[Player] = []
@@ -79,6 +83,7 @@ class BingoSimulator(Simulator):
     ) -> BingoObservation:
         """Deal the session's cards and start a game with ``players`` players."""
         names = seat_names(players, names)
+        self.start()
         self.seed = seed
         self.coverage = coverage
         self._cards = rules.session_cards(seed, players)
@@ -91,7 +96,6 @@ class BingoSimulator(Simulator):
                 player.scheduled[after] = situation
             for player in self._players:
                 player.habits = _CAREFUL
-        self._k = 0
         self._robot = RobotState()
         self._called: list[int] = []
         self._greeted = False
@@ -99,28 +103,29 @@ class BingoSimulator(Simulator):
         self._jokes = 0
         self._winner: str | None = None
         self._farewell = False
-        self._done = False
         return self.observe()
 
     # --- stepping ---------------------------------------------------------------------------
 
-    def apply(self, command: Command) -> StepResult:
-        """Perform ``command`` and return the new world, observation and events."""
-        if self._done:
-            raise FacilitatorError("the game has ended; reset the simulator for a new one")
-        target_id = command_target(command, [p.id for p in self._players])
-        target = next((p for p in self._players if p.id == target_id), None)
-        self._k += 1
-        events = [self._say(command, target)]
-        events += self._perform(command.behavior, target)
-        self._robot = self._robot.model_copy(update={"last_command": command})
-        if self._k >= MAX_STEPS and not self._done:
-            self._done = True
-            events.append(Event(kind="timeout", text=f"the game was stopped after {self._k} steps"))
-        # The world model is built only if someone reads it (see StepResult).
-        return StepResult(world=self._capture(), observation=self.observe(), events=events)
+    def users(self) -> list[Player]:
+        """The players, in seat order."""
+        return self._players
 
-    def _perform(self, behavior: str, target: Player | None) -> list[Event]:
+    def perform(self, command: Command, target: Player | None) -> list[Event]:
+        """Change the game for ``command``: the robot moves, calls, helps or says goodbye."""
+        events = self._act(command.behavior, target)
+        self._robot = self._robot.model_copy(update={"last_command": command})
+        return events
+
+    def speech_fields(self, command: Command, target: Player | None) -> dict[str, str]:
+        """The player's name, the joke due and the number a call would draw."""
+        return speech_fields(
+            target=target.name if target else "",
+            jokes_told=self._jokes,
+            next_number=next_call(self._order, self._called),
+        )
+
+    def _act(self, behavior: str, target: Player | None) -> list[Event]:
         beside = target is not None and self._robot.at_user == target.id
         if behavior == b.GREETING:
             self._greeted = True
@@ -136,7 +141,7 @@ class BingoSimulator(Simulator):
             self._robot = self._robot.model_copy(update={"at_user": None, "location": FRONT})
         elif behavior == b.VALEDICTION:
             self._farewell = True
-            self._done = True
+            self.done = True
         elif target is not None and beside:
             return self._help(behavior, target)
         return []
@@ -225,28 +230,22 @@ class BingoSimulator(Simulator):
 
     def _press(self, player: Player, visible: bool, why: str) -> Event:
         if player.request_since is None:
-            player.request_since = self._k
+            player.request_since = self.k
             player.visible = visible
         return _player_event(player, f"{why} and presses the assistance button")
-
-    def _say(self, command: Command, target: Player | None) -> Event:
-        text = speech(
-            command,
-            target=target.name if target else "",
-            jokes_told=self._jokes,
-            next_number=next_call(self._order, self._called),
-        )
-        return Event(kind="speech", text=text)
 
     # --- state ------------------------------------------------------------------------------
 
     @property
     def world(self) -> BingoWorld:
         """The ground truth: every card, every marker, who asked for help and whether seen."""
-        return self._capture()()
+        return self.snapshot()()
 
-    def _capture(self) -> Callable[[], BingoWorld]:
-        """The world state as it is now, built into a model only when the result is called."""
+    def snapshot(self) -> Callable[[], BingoWorld]:
+        """The world state as it is now, built into a model only when the result is called.
+
+        A step's result builds it only if someone reads it (see StepResult).
+        """
         players = len(self._players)
         cards, called = self._cards, tuple(self._called)
         users = [
@@ -254,9 +253,9 @@ class BingoSimulator(Simulator):
             for p in self._players
         ]
         fields = {
-            "k": self._k,
+            "k": self.k,
             "robot": self._robot,
-            "done": self._done,
+            "done": self.done,
             "cards": cards,
             "called": called,
             "greeted": self._greeted,
@@ -302,10 +301,10 @@ class BingoSimulator(Simulator):
             for p in self._players
         )
         return BingoObservation(
-            k=self._k,
+            k=self.k,
             robot=self._robot,
             users=users,
-            done=self._done,
+            done=self.done,
             called=tuple(self._called),
             greeted=self._greeted,
             calls_since_joke=self._since_joke,
@@ -370,20 +369,7 @@ def command_target(command: Command, user_ids: Sequence[str]) -> str | None:
     Raises one clear :class:`FacilitatorError` for an unknown behavior, a target given to a
     behavior that takes none, or a missing or unknown target.
     """
-    if command.behavior not in b.REPERTOIRE.names:
-        raise FacilitatorError(
-            f"unknown behavior {command.behavior!r}; known: {', '.join(b.REPERTOIRE.names)}"
-        )
-    if b.REPERTOIRE.get(command.behavior).target != "user":
-        if command.target is not None:
-            raise FacilitatorError(f"{command.behavior} takes no target, got {command.target!r}")
-        return None
-    if command.target in user_ids:
-        return command.target
-    raise FacilitatorError(
-        f"{command.behavior} needs a target player, one of {', '.join(user_ids)}; "
-        f"got {command.target!r}"
-    )
+    return simulation.command_target(command, b.REPERTOIRE, user_ids)
 
 
 def speech_fields(*, target: str, jokes_told: int, next_number: int | None) -> dict[str, str]:
@@ -397,12 +383,6 @@ def speech_fields(*, target: str, jokes_told: int, next_number: int | None) -> d
         "joke": JOKES[jokes_told % len(JOKES)],
         "call": rules.call_name(next_number) if next_number is not None else "no number left",
     }
-
-
-def speech(command: Command, *, target: str, jokes_told: int, next_number: int | None) -> str:
-    """What the robot says for ``command``: its behavior's speech template filled in."""
-    fields = speech_fields(target=target, jokes_told=jokes_told, next_number=next_number)
-    return b.REPERTOIRE.get(command.behavior).speech.format(**fields)
 
 
 def _player_event(player: Player, text: str) -> Event:
