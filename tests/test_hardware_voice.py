@@ -8,7 +8,6 @@ records what is played, so the test hears what the robot said. Tests of the soun
 skipped where the PortAudio library is not installed.
 """
 
-import builtins
 import json
 import os
 import subprocess
@@ -21,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_speech_audio import needs_portaudio
+from test_speech_audio import needs_portaudio, sounddevice_fails
 from test_speech_recognizer import hear, meanings
 
 from facilitator.errors import FacilitatorError
@@ -282,15 +281,7 @@ def test_no_default_output_device_is_one_clear_line():
 def test_without_portaudio_or_sounddevice_the_voice_is_one_clear_line(
     monkeypatch, raised, expected
 ):
-    real_import = builtins.__import__
-
-    def failing_import(name, *args, **kwargs):
-        if name == "sounddevice":
-            raise raised
-        return real_import(name, *args, **kwargs)
-
-    monkeypatch.delitem(sys.modules, "sounddevice", raising=False)
-    monkeypatch.setattr(builtins, "__import__", failing_import)
+    sounddevice_fails(monkeypatch, raised)
     with pytest.raises(FacilitatorError) as caught:
         SoundCardVoice()
     message = str(caught.value)

@@ -116,14 +116,8 @@ def test_a_bad_recording_is_one_clear_line(tmp_path, make, expected):
     assert str(path) in str(caught.value) and "\n" not in str(caught.value)
 
 
-@pytest.mark.parametrize(
-    ("raised", "expected"),
-    [(OSError("PortAudio library not found"), "apt-get install libportaudio2"),
-     (ImportError("No module named 'sounddevice'"), "pip install sounddevice")],
-)  # fmt: skip
-def test_without_portaudio_or_sounddevice_the_microphone_is_one_clear_line(
-    monkeypatch, raised, expected
-):
+def sounddevice_fails(monkeypatch, raised: BaseException) -> None:
+    """Importing ``sounddevice`` raises ``raised``, as without PortAudio or the package."""
     real_import = builtins.__import__
 
     def failing_import(name, *args, **kwargs):
@@ -133,6 +127,17 @@ def test_without_portaudio_or_sounddevice_the_microphone_is_one_clear_line(
 
     monkeypatch.delitem(__import__("sys").modules, "sounddevice", raising=False)
     monkeypatch.setattr(builtins, "__import__", failing_import)
+
+
+@pytest.mark.parametrize(
+    ("raised", "expected"),
+    [(OSError("PortAudio library not found"), "apt-get install libportaudio2"),
+     (ImportError("No module named 'sounddevice'"), "pip install sounddevice")],
+)  # fmt: skip
+def test_without_portaudio_or_sounddevice_the_microphone_is_one_clear_line(
+    monkeypatch, raised, expected
+):
+    sounddevice_fails(monkeypatch, raised)
     with pytest.raises(FacilitatorError) as caught:
         load_sounddevice()
     assert expected in str(caught.value) and "--wav" in str(caught.value)

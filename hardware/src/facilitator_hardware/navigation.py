@@ -129,7 +129,26 @@ def _wait_paused(
     return time.monotonic() - start
 
 
-class SimulatedBase:
+class _Tracked:
+    """What every navigator here keeps under one lock: where it is and how its goal stands."""
+
+    def __init__(self, start: Pose | None) -> None:
+        self._lock = threading.Lock()
+        self._pose = start if start is not None else Pose(x=0.0, y=0.0)
+        self._status: NavigationStatus = "idle"
+
+    def status(self) -> NavigationStatus:
+        """The current goal's status."""
+        with self._lock:
+            return self._status
+
+    def pose(self) -> Pose:
+        """Where the robot is now, as far as this navigator knows."""
+        with self._lock:
+            return self._pose
+
+
+class SimulatedBase(_Tracked):
     """A driven base simulated in a thread: the stand-in for a wheel motor driver.
 
     Motors cannot exist on a computer without a base, so this class plays one behind the same
@@ -160,10 +179,8 @@ class SimulatedBase:
         self.speed = speed
         self.turn_speed = turn_speed
         self.time_scale = time_scale
-        self._lock = threading.Lock()
-        self._pose = start if start is not None else Pose(x=0.0, y=0.0)
+        super().__init__(start)
         self._goal: Pose | None = None
-        self._status: NavigationStatus = "idle"
         self._stalled = False
         self._thread: threading.Thread | None = None
 
@@ -177,16 +194,6 @@ class SimulatedBase:
                     target=self._run, name="simulated-base", daemon=True
                 )
                 self._thread.start()
-
-    def status(self) -> NavigationStatus:
-        """The current goal's status."""
-        with self._lock:
-            return self._status
-
-    def pose(self) -> Pose:
-        """Where the simulated robot is now."""
-        with self._lock:
-            return self._pose
 
     def stop(self) -> None:
         """Halt at once: the pose stays where it is when this returns."""
@@ -251,7 +258,7 @@ class SimulatedBase:
         return Pose(x=goal.x, y=goal.y, yaw=pose.yaw + math.copysign(step, turn))
 
 
-class ConfirmedNavigator:
+class ConfirmedNavigator(_Tracked):
     """For a robot with no driven base: staff move it, then confirm it is there.
 
     :meth:`go` announces "please move the robot to <where>" and asks staff in a thread;
@@ -273,9 +280,7 @@ class ConfirmedNavigator:
         self._ask = ask
         self._announce = announce
         self._where = where
-        self._lock = threading.Lock()
-        self._pose = start if start is not None else Pose(x=0.0, y=0.0)
-        self._status: NavigationStatus = "idle"
+        super().__init__(start)
         self._goal_number = 0
         self.error: Exception | None = None
 
@@ -288,16 +293,6 @@ class ConfirmedNavigator:
         threading.Thread(
             target=self._confirm, args=(number, pose), name="confirm-move", daemon=True
         ).start()
-
-    def status(self) -> NavigationStatus:
-        """The current goal's status."""
-        with self._lock:
-            return self._status
-
-    def pose(self) -> Pose:
-        """The last pose staff confirmed."""
-        with self._lock:
-            return self._pose
 
     def stop(self) -> None:
         """Give up the current goal; staff's answer to it no longer counts."""
@@ -326,29 +321,17 @@ class ConfirmedNavigator:
                 self._status = "stopped"
 
 
-class ImmediateNavigator:
+class ImmediateNavigator(_Tracked):
     """A navigator that is wherever it is sent at once: the robot does not drive."""
 
     def __init__(self, *, start: Pose | None = None) -> None:
-        self._lock = threading.Lock()
-        self._pose = start if start is not None else Pose(x=0.0, y=0.0)
-        self._status: NavigationStatus = "idle"
+        super().__init__(start)
 
     def go(self, pose: Pose) -> None:
         """Arrive at ``pose`` at once."""
         with self._lock:
             self._pose = pose
             self._status = "arrived"
-
-    def status(self) -> NavigationStatus:
-        """``arrived`` after the first goal."""
-        with self._lock:
-            return self._status
-
-    def pose(self) -> Pose:
-        """The last goal."""
-        with self._lock:
-            return self._pose
 
     def stop(self) -> None:
         """Nothing moves, so nothing to halt."""
