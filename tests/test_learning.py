@@ -175,3 +175,21 @@ def test_a_policy_from_a_newer_facilitator_asks_for_an_upgrade(bingo, games, tmp
     path.write_text(json.dumps(raw))
     with pytest.raises(DataFileError, match=r"newer facilitator.*upgrade"):
         Policy.load(path, bingo)
+
+
+def test_user_states_are_described_in_the_activity_s_words() -> None:
+    from facilitator.features import StateExtractor
+    from facilitator.plugins import default_host
+
+    class Singing(StateExtractor):
+        features = ()
+        user_states = ("singing", "out_of_tune")
+
+        def extract(self, observation):
+            return []
+
+    described = {f.name: f.description for f in Singing().user_features}
+    assert described["state_singing"] == "they are singing"
+    assert described["state_out_of_tune"] == "they are out of tune"
+    bingo = default_host().activity("bingo").extractor()
+    assert {f.description for f in bingo.user_features} >= {"their card shows bingo"}

@@ -51,6 +51,13 @@ class StateExtractor(ABC):
     #: The user activity states the activity defines, besides ``occluded``.
     user_states: tuple[str, ...] = ()
 
+    def describe_state(self, state: str) -> str:
+        """How a rule says that a user is in ``state``: it completes "if …".
+
+        Activities say it in their own words (Bingo: "their card shows bingo").
+        """
+        return f"they are {state.replace('_', ' ')}"
+
     @abstractmethod
     def extract(self, observation: Observation) -> list[float]:
         """Activity features of ``observation``, in the order of :attr:`features`."""
@@ -59,7 +66,7 @@ class StateExtractor(ABC):
     def user_features(self) -> tuple[FeatureSpec, ...]:
         """Features of one user, in the order :meth:`extract_user` returns them."""
         states = tuple(
-            FeatureSpec(name=f"state_{state}", description=f"their card shows {state}")
+            FeatureSpec(name=f"state_{state}", description=self.describe_state(state))
             for state in (*self.user_states, OCCLUDED)
         )
         return (

@@ -43,6 +43,10 @@ class BingoExtractor(StateExtractor):
         ),
     )
 
+    def describe_state(self, state: str) -> str:
+        """A player's state is what their card shows."""
+        return f"their card shows {state}"
+
     def extract(self, observation: BingoObservation) -> list[float]:  # type: ignore[override]
         """Feature values of ``observation`` in the order of :attr:`features`."""
         beside = observation.beside
