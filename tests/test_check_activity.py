@@ -453,9 +453,9 @@ def test_a_single_game_still_compares_two_seeds() -> None:
         check_activity(variant(simulator_class=SeedBlindSimulator), games=1, max_steps=200)
 
 
-@pytest.mark.parametrize("name", sorted(default_host().activities()))
-def test_every_installed_activity_passes(name: str) -> None:
-    check_activity(default_host().activity(name))
+def test_every_installed_activity_passes(installed_activity) -> None:
+    """Through the ``installed_activity`` fixture facilitator gives pytest."""
+    check_activity(installed_activity)
 
 
 def test_installed_plugins_load_and_supply_an_activity() -> None:
