@@ -11,17 +11,15 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import pytest
+from test_check_activity import _behavior
 
 from facilitator import experiments
 from facilitator.demonstrators import demonstrate
 from facilitator.errors import FacilitatorError
 from facilitator.learning import learn
 from facilitator.models import (
-    Behavior,
     Command,
-    Display,
     Event,
-    Gesture,
     Observation,
     Point,
     Repertoire,
@@ -33,25 +31,12 @@ from facilitator.models import (
 from facilitator.plugins import default_host
 from facilitator.simulation import TIMEOUT, BaseSimulator, command_target
 
-
-def _behavior(name: str, speech: str, target: str = "none") -> Behavior:
-    return Behavior(
-        name=name,
-        title=name.title(),
-        phrases=(name,),
-        speech=speech,
-        gesture=Gesture(name="nod"),
-        display=Display(text=speech),
-        target=target,
-    )
-
-
 REPERTOIRE = Repertoire(
     behaviors=(
-        _behavior("hello", "Hello!"),
-        _behavior("add", "{total} and one"),
-        _behavior("cheer", "Well done, {target}!", target="user"),
-        _behavior("goodbye", "Goodbye!"),
+        _behavior("hello", "hello", "Hello!"),
+        _behavior("add", "add", "{total} and one"),
+        _behavior("cheer", "cheer", "Well done, {target}!", target="user"),
+        _behavior("goodbye", "goodbye", "Goodbye!"),
     )
 )
 

@@ -39,9 +39,14 @@ def fsync_folder(folder: Path) -> None:
 
 
 def atomic_write_text(path: Path, text: str, *, overwrite: bool = True) -> None:
-    """Write ``text`` (UTF-8) to ``path`` so that readers see the old file or the new one.
+    """Write ``text`` (UTF-8) to ``path`` as :func:`atomic_write_bytes` does."""
+    atomic_write_bytes(path, text.encode("utf-8"), overwrite=overwrite)
 
-    The text goes to a temporary file in the same folder, is flushed to disk, then renamed over
+
+def atomic_write_bytes(path: Path, data: bytes, *, overwrite: bool = True) -> None:
+    """Write ``data`` to ``path`` so that readers see the old file or the new one.
+
+    The bytes go to a temporary file in the same folder, is flushed to disk, then renamed over
     ``path``; if anything fails the temporary file is removed and ``path`` is left as it was.
     With ``overwrite=False`` an existing ``path`` is never replaced (``DataFileError``). Missing
     parent folders are created.
@@ -58,8 +63,8 @@ def atomic_write_text(path: Path, text: str, *, overwrite: bool = True) -> None:
     try:
         # os.open with 0o666 lets the umask decide the permissions, as for any new file.
         fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-        with open(fd, "w", encoding="utf-8", newline="") as handle:
-            handle.write(text)
+        with open(fd, "wb") as handle:
+            handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
         if path.exists():

@@ -136,19 +136,3 @@ class Supervisor:
         with self._lock:
             command, self._override = self._override, None
         return command
-
-    def sleep(self, seconds: float) -> None:
-        """Wait ``seconds`` unless staff stop first."""
-        if self._stopped.wait(seconds):
-            raise SessionStopped
-
-    def wait_for(
-        self, condition: Callable[[], bool], *, timeout: float, poll: float = 0.02
-    ) -> bool:
-        """Wait until ``condition()`` holds (True) or ``timeout`` passes (False); stops raise."""
-        deadline = time.monotonic() + timeout
-        while not condition():
-            if time.monotonic() >= deadline:
-                return False
-            self.sleep(poll)
-        return True

@@ -7,16 +7,13 @@ picture; :class:`TextDisplay` writes one line per change, for a terminal. OpenCV
 only when a screen is drawn, so importing this module stays light.
 """
 
-import contextlib
-import os
-import secrets
 import unicodedata
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NamedTuple, Protocol, runtime_checkable
 
 from facilitator.errors import DataFileError, FacilitatorError
-from facilitator.jsonio import fsync_folder
+from facilitator.jsonio import atomic_write_bytes
 
 if TYPE_CHECKING:
     import numpy as np
@@ -133,7 +130,7 @@ class FileDisplay:
         ok, encoded = cv2.imencode(".png", screen)
         if not ok:
             raise FacilitatorError("the chest display: OpenCV could not encode the screen")
-        _replace_atomically(self.path, encoded.tobytes())
+        atomic_write_bytes(self.path, encoded.tobytes())
 
 
 def _load_cv2() -> Any:
@@ -237,20 +234,3 @@ def _wrap(cv2: Any, text: str, font: int, scale: float, thickness: int, width: i
         else:
             lines.append(word)
     return lines
-
-
-def _replace_atomically(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file, so readers see old or new."""
-    temp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-    try:
-        fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-        with open(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temp, path)
-    except OSError as exc:
-        with contextlib.suppress(OSError):
-            temp.unlink()
-        raise DataFileError(f"{path}: cannot write the screen ({exc.strerror or exc})") from None
-    fsync_folder(path.parent)

@@ -14,7 +14,7 @@ import numpy as np
 
 from facilitator.activity import Activity
 from facilitator.errors import FacilitatorError
-from facilitator.models import Command, Observation
+from facilitator.models import Command, Observation, WorldState
 from facilitator.perception import Frame, RoomRenderer, perception_of
 
 
@@ -32,6 +32,7 @@ class SimulatedRoom:
         self.simulator = activity.simulator()
         self.rng = np.random.default_rng(0)
         self.frames = 0
+        self._world: WorldState | None = None
 
     def reset(
         self,
@@ -43,12 +44,14 @@ class SimulatedRoom:
     ) -> None:
         """Seat the players of game ``seed``; its frames are drawn reproducibly from it too."""
         self.simulator.reset(seed=seed, players=players, names=names, coverage=coverage)
+        self._world = None
         self.rng = np.random.default_rng([seed, 0x5EE])
 
     def witness(self, command: Command) -> None:
         """The players see and hear the robot's behavior, and react."""
-        if not self.simulator.world.done:
+        if not self._now().done:
             self.simulator.apply(command)
+            self._world = None
 
     def truth(self) -> Observation:
         """What perfect sensors would show now."""
@@ -57,12 +60,18 @@ class SimulatedRoom:
     def camera_frame(self) -> Frame:
         """A new frame of the robot's camera."""
         self.frames += 1
-        return self.renderer.camera(self.simulator.world, self.rng)
+        return self.renderer.camera(self._now(), self.rng)
 
     def ir_frame(self) -> Frame:
         """A new frame of the IR camera."""
         self.frames += 1
-        return self.renderer.ir(self.simulator.world, self.rng)
+        return self.renderer.ir(self._now(), self.rng)
+
+    def _now(self) -> WorldState:
+        # The world only changes when the players react; frames of one moment share it.
+        if self._world is None:
+            self._world = self.simulator.world
+        return self._world
 
 
 class RoomCamera:

@@ -1,32 +1,18 @@
 """Image files in and out: frames read with one clear error, files written whole or not at all."""
 
-import contextlib
-import os
-import secrets
 from pathlib import Path
 
 import cv2
 import numpy as np
 
 from facilitator.errors import DataFileError
-from facilitator.jsonio import read_bytes
+from facilitator.jsonio import atomic_write_bytes, read_bytes
 from facilitator.perception import check_frame
 
 
 def write_bytes_atomic(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder, never half."""
-    path = Path(path)
-    temporary = path.parent / f".{path.name}.{secrets.token_hex(4)}.tmp"
-    try:
-        with open(temporary, "wb") as stream:
-            stream.write(data)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
-    except OSError as exc:
-        with contextlib.suppress(OSError):
-            temporary.unlink()
-        raise DataFileError(f"{path}: cannot write ({exc.strerror or exc})") from None
+    atomic_write_bytes(path, data)
 
 
 def write_png(path: Path, image: np.ndarray, dpi: int) -> None:
