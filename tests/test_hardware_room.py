@@ -12,12 +12,12 @@ from facilitator.errors import FacilitatorError
 from facilitator.memory import NavigationGoal
 from facilitator.models import Point
 from facilitator_hardware import cli_room
+from facilitator_hardware.files import nesting_depth
 from facilitator_hardware.navigation import Pose
 from facilitator_hardware.room import (
     RoomFile,
     SeatPose,
     load_room,
-    nesting_depth,
     room_from_layout,
     save_room,
 )

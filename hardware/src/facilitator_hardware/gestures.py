@@ -81,6 +81,14 @@ class JointDriver(Protocol):
         ...
 
 
+class Gestures(Protocol):
+    """Plays a behavior's gesture: keyframes to joints here, or a name to a robot that knows it."""
+
+    def play(self, gesture: Gesture, stop_event: threading.Event | None = None) -> bool:
+        """Play ``gesture`` to its end; False if stopped first."""
+        ...
+
+
 class GesturePlayer:
     """Plays gestures on a :class:`JointDriver`, one keyframe after another in time.
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from facilitator.errors import FacilitatorError
 from facilitator.robot import Robot, RobotSettings
+from facilitator_hardware import options
 from facilitator_hardware.cameras import open_camera
 from facilitator_hardware.display import TextDisplay
 from facilitator_hardware.gestures import GesturePlayer, SimulatedJoints
@@ -22,7 +23,8 @@ from facilitator_hardware.navigation import (
     Navigator,
     SimulatedBase,
 )
-from facilitator_hardware.robot import Drivers, SensedRobot, Timing, require_seats
+from facilitator_hardware.options import TIMING, check_known
+from facilitator_hardware.robot import Drivers, SensedRobot, require_seats
 from facilitator_hardware.room import RoomFile, load_room, room_from_layout
 from facilitator_hardware.simroom import RoomCamera, SimulatedRoom
 from facilitator_hardware.voice import SilentVoice, SoundCardVoice, Voice, WavVoice
@@ -33,13 +35,14 @@ SIMULATED_SPEEDUP = 50.0
 
 def local_robot(settings: RobotSettings) -> Robot:
     """The robot stack on this computer's devices, or in the simulated room."""
-    timing = _timing(settings.options)
-    room = _room(settings)
+    check_known(settings.options, OPTIONS, "local")
+    timing = options.timing(settings.options)
+    room = room_of(settings)
     source = str(settings.room or "the layout")
     require_seats(room, settings.players, source)
     if settings.simulated_room:
         world = SimulatedRoom(settings.activity, players=settings.players)
-        speedup = _float(settings.options, "speedup", SIMULATED_SPEEDUP)
+        speedup = options.number(settings.options, "speedup", SIMULATED_SPEEDUP)
         clock, sleep = _scaled_time(speedup)
         drivers = Drivers(
             voice=_voice(settings, simulated=True),
@@ -92,7 +95,8 @@ def _scaled_time(speedup: float) -> tuple[Callable[[], float], Callable[[float],
     return clock, sleep
 
 
-def _room(settings: RobotSettings) -> RoomFile:
+def room_of(settings: RobotSettings) -> RoomFile:
+    """The session's room file, or the activity's simulated layout when none is given."""
     if settings.room is not None:
         return load_room(settings.room)
     users = settings.activity.simulator().reset(seed=0, players=settings.players).users
@@ -124,34 +128,4 @@ def _navigator(settings: RobotSettings, room: RoomFile) -> Navigator:
 
 
 #: The ``--option KEY=VALUE`` settings this backend takes.
-OPTIONS = ("sensor_timeout", "nav_timeout", "silence_limit", "looks", "ir_frames", "speedup")
-
-
-def _timing(options: dict[str, str]) -> Timing:
-    unknown = sorted(set(options) - set(OPTIONS))
-    if unknown:
-        raise FacilitatorError(
-            f"--option {unknown[0]}: the local robot knows no such setting; "
-            f"known: {', '.join(OPTIONS)}"
-        )
-    defaults = Timing()
-    return Timing(
-        sensor=_float(options, "sensor_timeout", defaults.sensor),
-        navigation=_float(options, "nav_timeout", defaults.navigation),
-        silence=_float(options, "silence_limit", defaults.silence),
-        looks=int(_float(options, "looks", defaults.looks)),
-        ir_frames=int(_float(options, "ir_frames", defaults.ir_frames)),
-    )
-
-
-def _float(options: dict[str, str], key: str, default: float) -> float:
-    text = options.get(key)
-    if text is None:
-        return default
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not value > 0 or value == float("inf"):
-        raise FacilitatorError(f"--option {key}={text}: must be a positive number")
-    return value
+OPTIONS = (*TIMING, "speedup")

@@ -21,15 +21,28 @@ def _local(settings: "RobotSettings") -> "Robot":
     return local_robot(settings)
 
 
+def _ros2(settings: "RobotSettings") -> "Robot":
+    """A ROS 2 robot running Nav2, through its topics; a fake one with --room sim."""
+    from facilitator_hardware.ros2 import require_rclpy
+
+    require_rclpy()
+    from facilitator_hardware.ros2.backend import ros2_robot
+
+    return ros2_robot(settings)
+
+
 @hookimpl
 def facilitator_register_robot_backends(register: "Callable[[str, RobotFactory], None]") -> None:
-    """Supply the ``local`` backend."""
+    """Supply the ``local`` and ``ros2`` backends."""
     register("local", _local)
+    register("ros2", _ros2)
 
 
 @hookimpl
 def facilitator_register_commands(register: "Callable[[CommandModule], None]") -> None:
-    """Supply ``facilitator room``, which writes a room file of seat positions."""
+    """Supply ``facilitator room`` (seat positions) and ``facilitator ros2`` (a ROS 2 robot)."""
     from facilitator_hardware import cli_room
+    from facilitator_hardware.ros2 import cli
 
     register(cli_room)
+    register(cli)

@@ -34,7 +34,7 @@ from facilitator.perception import (
 from facilitator.supervision import Supervisor
 from facilitator_hardware.cameras import Camera
 from facilitator_hardware.display import Display
-from facilitator_hardware.gestures import GesturePlayer
+from facilitator_hardware.gestures import Gestures
 from facilitator_hardware.navigation import Navigator, drive
 from facilitator_hardware.room import RoomFile
 from facilitator_hardware.voice import Voice
@@ -63,16 +63,29 @@ class Room(Protocol):
         ...
 
 
+class HelpButtons(Protocol):
+    """Help buttons at the seats, for a robot that has them besides its IR camera."""
+
+    def pressed(self) -> frozenset[int]:
+        """The seats whose button was pressed and not yet attended to."""
+        ...
+
+    def attended(self, seat: int) -> None:
+        """The robot has come to ``seat``."""
+        ...
+
+
 @dataclass
 class Drivers:
     """The robot's devices, each behind its small interface."""
 
     voice: Voice
     display: Display
-    gestures: GesturePlayer
+    gestures: Gestures
     navigator: Navigator
     camera: Camera
     ir_camera: Camera
+    help_buttons: HelpButtons | None = None
 
 
 @dataclass(frozen=True)
@@ -235,6 +248,8 @@ class SensedRobot:
                 pause_event=self.supervisor.pause_event,
             )
             if result == "arrived":
+                if goal.seat is not None and self.drivers.help_buttons is not None:
+                    self.drivers.help_buttons.attended(goal.seat)
                 return Event(kind="robot", text=f"arrived at {where}")
             self.supervisor.check()
             if result == "timeout":
@@ -287,6 +302,10 @@ class SensedRobot:
             frame = self._frame(self.drivers.ir_camera, "IR camera")
             for request in self.detector.detect(frame).requests:
                 seats.setdefault(request.seat, request)
+        if self.drivers.help_buttons is not None:
+            # A button has no place in the IR frame: its request is at the frame's origin.
+            for seat in self.drivers.help_buttons.pressed():
+                seats.setdefault(seat, AssistanceRequest(seat=seat, x=0.0, y=0.0))
         return RequestReading(requests=tuple(seats[s] for s in sorted(seats)))
 
     def _look(self, observation: Observation, requests: RequestReading) -> Observation:

@@ -14,31 +14,21 @@ A seat missing from the file is an error, never a guess: the robot drives only w
 file says it may.
 """
 
-import json
-import stat
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Final, Literal, Self
 
 from pydantic import Field, TypeAdapter, ValidationError, model_validator
 
-from facilitator.errors import DataFileError, FacilitatorError
-from facilitator.jsonio import (
-    atomic_write_text,
-    describe_validation_error,
-    parse_json_model,
-    read_bytes,
-)
+from facilitator.errors import FacilitatorError
+from facilitator.jsonio import describe_validation_error
 from facilitator.memory import NavigationGoal
 from facilitator.models import FrozenModel, Point
+from facilitator_hardware.files import load_file, save_file
 from facilitator_hardware.navigation import Pose
 
 FORMAT: Final = "facilitator.room"
 VERSION: Final = 1
-#: A room file is a few hundred bytes per seat; anything far larger is not one.
-MAX_BYTES: Final = 1 << 20
-#: A room file nests four deep (file, seats, seat, pose); deeper input is refused unparsed.
-MAX_DEPTH: Final = 8
 #: How far in front of a player the robot stands, in metres, as in the simulated room.
 BESIDE: Final = 0.6
 CALIBRATE: Final = "facilitator room ACTIVITY --players N -o FILE"
@@ -139,51 +129,10 @@ def room_from_layout(
 
 def load_room(path: Path) -> RoomFile:
     """Read a room file; every problem is one ``DataFileError`` line naming file and field."""
-    path = Path(path)
-    data = read_bytes(path, "a room file")
-    if len(data) > MAX_BYTES:
-        raise DataFileError(f"{path}: {len(data)} bytes is too large for a room file")
-    depth = nesting_depth(data)
-    if depth > MAX_DEPTH:
-        raise DataFileError(f"{path}: nested {depth} deep; a room file nests at most {MAX_DEPTH}")
-    return parse_json_model(path, data, ROOM_ADAPTER, "room")
+    room: RoomFile = load_file(path, ROOM_ADAPTER, "room")
+    return room
 
 
 def save_room(path: Path, room: RoomFile, *, force: bool = False) -> None:
     """Write ``room`` to ``path`` atomically; an existing file is replaced only with ``force``."""
-    path = Path(path)
-    try:
-        mode = path.stat().st_mode
-    except FileNotFoundError:
-        mode = None
-    except OSError as exc:
-        raise DataFileError(f"{path}: cannot check the file ({exc.strerror or exc})") from None
-    if mode is not None:
-        if not stat.S_ISREG(mode):
-            raise DataFileError(f"{path}: is not a regular file; give a file name for the room")
-        if not force:
-            raise DataFileError(f"{path}: already exists; pass --force to replace it")
-    text = json.dumps(room.model_dump(mode="json"), indent=2) + "\n"
-    atomic_write_text(path, text, overwrite=force)
-
-
-def nesting_depth(data: bytes) -> int:
-    """How deep JSON arrays and objects nest in ``data`` (brackets inside strings ignored)."""
-    depth = deepest = 0
-    in_string = escaped = False
-    for byte in data:
-        if in_string:
-            if escaped:
-                escaped = False
-            elif byte == 0x5C:  # backslash
-                escaped = True
-            elif byte == 0x22:  # quote
-                in_string = False
-        elif byte == 0x22:
-            in_string = True
-        elif byte in (0x5B, 0x7B):  # [ {
-            depth += 1
-            deepest = max(deepest, depth)
-        elif byte in (0x5D, 0x7D):  # ] }
-            depth -= 1
-    return deepest
+    save_file(path, room, "room", force=force)

@@ -87,9 +87,16 @@ def make_ir_frame(
     table_top = max(s.y for s in seats.seats) + 10
     image[yy > table_top - 40] += rng.uniform(15, 35)
     for seat in seats.seats:  # the players, dim and soft, behind their devices
-        body = np.zeros((height, width), np.float32)
-        cv2.ellipse(body, (round(seat.x), round(seat.y - 70)), (40, 80), 0, 0, 360, 1.0, -1)
-        image += rng.uniform(20, 50) * cv2.GaussianBlur(body, (0, 0), 8)
+        # Blurred within the body's box and four sigmas round it (beyond, the blur adds less
+        # than a thousandth of a grey level), not over the whole frame: a frame a player.
+        cx, cy = round(seat.x), round(seat.y - 70)
+        left, top = max(0, cx - 40 - 32), max(0, cy - 80 - 32)
+        right, bottom = min(width, cx + 40 + 33), min(height, cy + 80 + 33)
+        body = np.zeros((max(0, bottom - top), max(0, right - left)), np.float32)
+        cv2.ellipse(body, (cx - left, cy - top), (40, 80), 0, 0, 360, 1.0, -1)
+        strength = rng.uniform(20, 50)
+        if body.size:
+            image[top:bottom, left:right] += strength * cv2.GaussianBlur(body, (0, 0), 8)
     image = image.astype(np.float32)
     truth = set()
     spots = []
