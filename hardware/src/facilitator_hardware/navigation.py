@@ -26,8 +26,10 @@ from pydantic import Field
 
 from facilitator.models import FrozenModel
 
-NavigationStatus = Literal["idle", "moving", "arrived", "stopped", "failed"]
-DriveResult = Literal["arrived", "stopped", "timeout", "failed"]
+#: ``lost``: a goal is under way but the base has not been heard from for a while (its
+#: navigation stack stopped or restarted); it may come back on its own.
+NavigationStatus = Literal["idle", "moving", "arrived", "stopped", "failed", "lost"]
+DriveResult = Literal["arrived", "stopped", "timeout", "failed", "lost"]
 
 #: Seconds between two control steps of :class:`SimulatedBase` and two polls of :func:`drive`.
 TICK: Final = 0.01
@@ -93,7 +95,7 @@ def drive(
     robot halts and waits; when it is cleared the goal is sent again. ``timeout`` counts the
     seconds spent driving, not paused; when it runs out the robot halts and ``timeout`` is
     returned. A goal that the navigator aborts, or that staff decline, gives ``failed`` or
-    ``stopped``.
+    ``stopped``; a base that falls silent gives ``lost`` (it is not halted: it cannot hear).
     """
     if not math.isfinite(timeout) or timeout < 0:
         raise ValueError(f"timeout must be a finite number of seconds >= 0, got {timeout}")
@@ -110,7 +112,7 @@ def drive(
             deadline += paused
             navigator.go(pose)
         status = navigator.status()
-        if status == "arrived" or status == "stopped" or status == "failed":
+        if status == "arrived" or status == "stopped" or status == "failed" or status == "lost":
             return status
         if time.monotonic() >= deadline:
             navigator.stop()

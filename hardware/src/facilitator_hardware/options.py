@@ -44,3 +44,13 @@ def number(options: dict[str, str], key: str, default: float) -> float:
     if not value > 0 or value == float("inf"):
         raise FacilitatorError(f"--option {key}={text}: must be a positive number")
     return value
+
+
+def count(options: dict[str, str], key: str, default: int) -> int:
+    """Option ``key`` as a whole number from 0, ``default`` if not given."""
+    text = options.get(key)
+    if text is None:
+        return default
+    if not text.strip().isdigit():
+        raise FacilitatorError(f"--option {key}={text}: must be a whole number, 0 or more")
+    return int(text)

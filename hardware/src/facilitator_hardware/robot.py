@@ -252,12 +252,22 @@ class SensedRobot:
                     self.drivers.help_buttons.attended(goal.seat)
                 return Event(kind="robot", text=f"arrived at {where}")
             self.supervisor.check()
+            if result == "lost":
+                self.supervisor.pause(
+                    f"the robot's base stopped answering on its way to {where}; waiting for it"
+                )
+                self.supervisor.hold(until=self._base_answers, limit=self.timing.silence)
+                self.supervisor.announce("the robot's base answers again")
+                continue
             if result == "timeout":
                 reason = f"the robot did not reach {where} within {self.timing.navigation:g} s"
             else:
                 reason = f"the robot could not drive to {where} ({result})"
             self.supervisor.pause(f"{reason}; move it there or clear the way, then resume")
             self.supervisor.hold()
+
+    def _base_answers(self) -> bool:
+        return self.drivers.navigator.status() != "lost"
 
     def _halt(self) -> None:
         self.drivers.navigator.stop()

@@ -8,7 +8,7 @@ in one line what to install.
 from facilitator.errors import FacilitatorError
 
 #: What to install when rclpy is missing.
-INSTALL = "pip install 'facilitator-hardware[ros2]'"
+INSTALL = "pip install 'facilitator-hardware[ros2]' (in a checkout: pip install './hardware[ros2]')"
 
 
 def require_rclpy() -> None:

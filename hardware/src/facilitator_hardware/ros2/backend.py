@@ -121,8 +121,7 @@ def ros2_robot(settings: RobotSettings) -> RosRobot:
             "--speedup", f"{speedup:g}", "--fps", f"{options.number(given, 'fps', 15.0):g}",
             "--journal", str(folder / "fake-robot-room.jsonl"),
         ]  # fmt: skip
-        if "distractors" in given:
-            arguments += ["--distractors", str(int(options.number(given, "distractors", 1)))]
+        arguments += ["--distractors", str(options.count(given, "distractors", 0))]
         if robot_path is not None:
             arguments += ["--robot-file", str(robot_path)]
         fake = FakeRobotProcess(arguments, log=folder / "fake-robot.log")

@@ -43,6 +43,8 @@ class RosNavigator:
         self.frame = frame
         self.by_pose = robot.arrival == "pose"
         self.tolerance = robot.arrival_tolerance
+        self.lost_after = robot.lost_after
+        self._heard = 0.0
         topics = robot.topics
         self.describe = f"{topics.goal} on {frame}"
         self._lock = threading.Lock()
@@ -76,6 +78,9 @@ class RosNavigator:
             self._goal = pose
             self._state = "moving"
             self._stop_asked = None
+            self._known = set(self._statuses)  # goals before this one are not ours
+            self._ours = None
+            self._heard = time.monotonic()
             self._send()
 
     def status(self) -> NavigationStatus:
@@ -83,6 +88,8 @@ class RosNavigator:
         with self._lock:
             if self._state != "moving" or self._goal is None:
                 return self._state
+            if time.monotonic() - self._heard > self.lost_after:
+                return "lost"
             if self.by_pose:
                 if self._pose is not None and self._pose.distance(self._goal) <= self.tolerance:
                     self._state = "arrived"
@@ -95,6 +102,8 @@ class RosNavigator:
                 return self._state
             code = self._statuses.get(self._ours)
             if code is None:  # the server forgot the goal: it restarted
+                self._known = set(self._statuses)
+                self._ours = None
                 self._send()
                 return self._state
             self._state = GOAL_STATUS.get(code, "moving")
@@ -106,13 +115,17 @@ class RosNavigator:
             return self._pose if self._pose is not None else Pose(x=0.0, y=0.0)
 
     def stop(self) -> None:
-        """Cancel every goal of the navigation server; the robot halts."""
+        """Cancel the goal (every goal, if the server has not acknowledged it yet); the robot
+        halts."""
+        request = self._cancel_request()
         with self._lock:
             if self._state == "moving":
                 self._state = "stopped"
                 self._stop_asked = time.perf_counter()
-        # An empty goal id and a zero stamp cancel all goals (action_msgs/srv/CancelGoal).
-        self._cancel.call_async(self._cancel_request())
+            if self._ours is not None:
+                request.goal_info.goal_id.uuid = list(self._ours)
+        # Without a goal id (ours not yet acknowledged), a zero stamp cancels every goal.
+        self._cancel.call_async(request)
 
     # --- what else a ROS robot knows ----------------------------------------------------
 
@@ -136,16 +149,17 @@ class RosNavigator:
 
     def _send(self) -> None:
         assert self._goal is not None
-        self._known = set(self._statuses)
-        self._ours = None
         self._sent_at = time.monotonic()
         self._sent_matched = self._publisher.get_subscription_count() > 0
         self._publisher.publish(pose_stamped(self._goal, frame=self.frame, stamp=self.link.now()))
 
     def _on_status(self, message: Any) -> None:
         with self._lock:
+            self._heard = time.monotonic()
             statuses = {bytes(s.goal_info.goal_id.uuid): int(s.status) for s in message.status_list}
-            if self._ours is None and self._state == "moving":
+            if self._state == "moving":
+                # Ours is the newest goal sent since go(): a goal sent again because its answer
+                # was late replaces the first, which the server then reports cancelled.
                 new = [
                     (stamp_seconds(s.goal_info.stamp), bytes(s.goal_info.goal_id.uuid))
                     for s in message.status_list
@@ -163,6 +177,7 @@ class RosNavigator:
         pose = pose_of(message)
         with self._lock:
             self._pose = pose
+            self._heard = time.monotonic()
             self.pose_frame = message.header.frame_id
 
 

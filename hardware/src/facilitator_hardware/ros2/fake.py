@@ -155,12 +155,19 @@ class FakeRobot:
         self._publish_status()
 
     def _on_cancel(self, request: Any, response: Any) -> Any:
+        wanted = bytes(request.goal_info.goal_id.uuid)
         with self.lock:
-            cancelled = [s for s in self.goals if s.status in ACTIVE]
+            # A zero goal id cancels every goal, as an action server does; else just that one.
+            cancelled = [
+                s for s in self.goals
+                if s.status in ACTIVE
+                and (not any(wanted) or bytes(s.goal_info.goal_id.uuid) == wanted)
+            ]  # fmt: skip
             for status in cancelled:
                 status.status = CANCELED
                 response.goals_canceling.append(status.goal_info)
-            self.goal = None
+            if cancelled:
+                self.goal = None
         if cancelled:
             self._write("cancelled")
             self._publish_status()
@@ -380,9 +387,9 @@ def run(args: argparse.Namespace) -> int:
     done = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: done.set())
     link = RosLink("fake_robot")
-    robot = None
+    fake: FakeRobot | None = None
     try:
-        robot = FakeRobot(
+        fake = FakeRobot(
             link, chosen, players=count, robot=robot, speedup=args.speedup, fps=args.fps,
             journal=args.journal, distractors=args.distractors, compressed=args.compressed,
         )  # fmt: skip
@@ -398,8 +405,8 @@ def run(args: argparse.Namespace) -> int:
         except KeyboardInterrupt:
             pass
     finally:
-        if robot is not None:
-            robot.close()
+        if fake is not None:
+            fake.close()
         link.close()
     return 0
 

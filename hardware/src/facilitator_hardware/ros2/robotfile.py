@@ -70,6 +70,9 @@ class RobotFile(FrozenModel):
     #: pose is within ``arrival_tolerance`` metres of it (for a base without Nav2's action).
     arrival: Literal["status", "pose"] = "status"
     arrival_tolerance: float = Field(default=0.25, gt=0, le=5)
+    #: A drive during which neither goal status nor pose is heard for this many seconds has
+    #: lost the base (its navigation stopped or restarted): the session pauses until it is back.
+    lost_after: float = Field(default=10.0, gt=0, le=600)
     #: ``topic``: the robot speaks what it is sent; ``local``: this computer's voice speaks.
     speech: Literal["topic", "local"] = "topic"
     #: How fast a robot that speaks itself talks, to wait for a line to end before the next.
