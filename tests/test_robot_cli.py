@@ -127,7 +127,7 @@ def test_staff_confirm_unsure_decisions_from_the_terminal(tmp_path) -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--robot", "rover"], "unknown robot 'rover' (installed: local, simulator)"),
+        (["--robot", "rover"], "unknown robot 'rover' (installed: local, ros2, simulator)"),
         (["--robot", "local", "--room", "{room}"], "has no pose for seat 4 of 4 players"),
         (
             ["--robot", "local", "--camera", "{missing}", "--ir-camera", "{missing}"],
