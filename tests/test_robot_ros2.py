@@ -22,7 +22,7 @@ from facilitator.experiments import scenario2_policies
 from facilitator.plugins import default_host
 from facilitator.robot import RobotSettings, run_session
 from facilitator.supervision import Supervisor
-from facilitator_hardware.ros2.link import RosLink, isolate
+from facilitator_hardware.ros2.link import RosLink
 from facilitator_hardware.ros2.robotfile import RobotFile, save_robot_file
 
 BINGO = default_host().activity("bingo")
@@ -30,10 +30,10 @@ BINGO = default_host().activity("bingo")
 WAIT = 60.0
 
 
-@pytest.fixture(scope="module", autouse=True)
-def domain() -> int:
-    """One random ROS domain for the module, discovery limited to this computer."""
-    return isolate()
+@pytest.fixture(autouse=True)
+def domain(ros_domain: int) -> int:
+    """The run's ROS domain, discovery limited to this computer."""
+    return ros_domain
 
 
 @pytest.fixture(scope="module")

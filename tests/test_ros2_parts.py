@@ -18,7 +18,7 @@ from facilitator.cli.main import main
 from facilitator.errors import DataFileError
 from facilitator.perception import FrameError
 from facilitator_hardware.navigation import Pose
-from facilitator_hardware.ros2.link import RosLink, isolate
+from facilitator_hardware.ros2.link import RosLink
 from facilitator_hardware.ros2.messages import (
     compressed_message,
     frame_of,
@@ -34,10 +34,10 @@ from facilitator_hardware.ros2.robotfile import (
 )
 
 
-@pytest.fixture(scope="module", autouse=True)
-def domain() -> int:
-    """One random ROS domain for the module, discovery limited to this computer."""
-    return isolate()
+@pytest.fixture(autouse=True)
+def domain(ros_domain: int) -> int:
+    """The run's ROS domain, discovery limited to this computer."""
+    return ros_domain
 
 
 def stamp():
