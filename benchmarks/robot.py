@@ -163,21 +163,32 @@ def stop_latency(name: str, activity, policy, *, stops: int, folder: Path) -> di
             deadline = time.monotonic() + DRIVE_WAIT
             while base.status() != "moving" and time.monotonic() < deadline:
                 time.sleep(0.002)
+            halted = None
             if base.status() != "moving":
-                missed += 1  # no drive began in time: nothing to stop
-                supervisor.stop()
+                print(f"  stop {attempt}: no drive began within {DRIVE_WAIT:g} s")
+                supervisor.stop()  # nothing to stop: the session ends
             else:
                 time.sleep(0.1)
                 halted = _cancelled(base, supervisor) if ros else _halted(base, supervisor)
                 if halted is None:
-                    missed += 1
-                else:
-                    out.append(halted)
+                    what = "no CANCELED status" if ros else "the pose did not hold"
+                    print(f"  stop {attempt}: {what} within {STOP_WAIT:g} s of the stop")
             thread.join(10)
         finally:
             machine.close()
+        if halted is None:
+            missed += 1
+        else:
+            out.append(halted)
+        if ros and (halted is None or halted > TARGETS["stop_ms"]):
+            # A late or missing cancel: what the fake robot was told, for the reader to judge.
+            log = folder / f"stop-{attempt}" / "fake-robot.log"
+            lines = log.read_text(encoding="utf-8").splitlines() if log.exists() else []
+            moves = [line for line in lines if line.startswith(("goal:", "cancelled", "arrived:"))]
+            print(f"  stop {attempt}: the fake robot's log ends {moves[-3:]}")
         if ros and machine.startup is not None:
             startups.append(machine.startup)
+    print(f"\n{stops} stops: " + ", ".join(f"{ms:.1f}" for ms in out) + " ms")
     return {"stop_ms": out, "missed": missed, "startup_s": startups}
 
 

@@ -4,11 +4,16 @@ An activity supplies its behavior repertoire, a simulator factory, a state extra
 instructed rules a scripted demonstrator follows, the labels of the paper's Table I, and the
 perception it offers on real sensors. :func:`facilitator.testing.check_activity` checks an
 implementation against this contract.
+
+The contract is generic over the activity's observation type, as Gymnasium's
+``Env[ObsType, ActType]``: a plugin writes ``class BingoActivity(Activity[BingoObservation])``
+with a ``Simulator[BingoObservation]`` and a ``StateExtractor[BingoObservation]``, and its
+``instructed(self, observation: BingoObservation)`` overrides the base's exactly.
 """
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Sequence
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, ClassVar, Generic
 
 from facilitator.features import StateExtractor
 
@@ -20,12 +25,13 @@ from facilitator.models import (
     Event,
     FrozenModel,
     Observation,
+    ObsT,
     Repertoire,
     WorldState,
 )
 
 
-class StepResult:
+class StepResult(Generic[ObsT]):
     """What one command did: the new world state, what the robot now observes, what happened.
 
     ``world`` may be given as a function that builds the world state: it then runs the first
@@ -35,14 +41,14 @@ class StepResult:
 
     __slots__ = ("_world", "events", "observation")
     _world: "WorldState | Callable[[], WorldState]"
-    observation: Observation
+    observation: ObsT
     events: tuple[Event, ...]
 
     def __init__(
         self,
         *,
         world: WorldState | Callable[[], WorldState],
-        observation: Observation,
+        observation: ObsT,
         events: Iterable[Event] = (),
     ) -> None:
         object.__setattr__(self, "_world", world)
@@ -85,7 +91,7 @@ class TableRow(FrozenModel):
     expected_behavior: str
 
 
-class Simulator(ABC):
+class Simulator(ABC, Generic[ObsT]):
     """The activity simulator: models of the robot, the users and the activity.
 
     ``reset`` is deterministic for a seed: the same seed, players and options give the same
@@ -100,14 +106,14 @@ class Simulator(ABC):
         players: int,
         names: Sequence[str] | None = None,
         coverage: bool = False,
-    ) -> Observation:
+    ) -> ObsT:
         """Start a new game and return the first observation.
 
         ``coverage`` asks for a game in which every situation the activity knows occurs.
         """
 
     @abstractmethod
-    def apply(self, command: Command) -> StepResult:
+    def apply(self, command: Command) -> StepResult[ObsT]:
         """Perform ``command`` and advance the world by one discrete step."""
 
     @property
@@ -116,12 +122,16 @@ class Simulator(ABC):
         """The current ground truth."""
 
     @abstractmethod
-    def observe(self) -> Observation:
+    def observe(self) -> ObsT:
         """What the robot's sensors perceive of the current world state."""
 
 
-class Activity(ABC):
-    """A group activity a robot can learn from demonstration and then facilitate."""
+class Activity(ABC, Generic[ObsT]):
+    """A group activity a robot can learn from demonstration and then facilitate.
+
+    ``ObsT`` is the activity's observation type, which :attr:`observation_type` names at run
+    time; every hook that takes or gives an observation uses it.
+    """
 
     #: Short id used on the command line and in files, e.g. ``"bingo"``.
     name: ClassVar[str]
@@ -144,34 +154,34 @@ class Activity(ABC):
         """The robot behaviors this activity uses."""
 
     @abstractmethod
-    def simulator(self) -> Simulator:
+    def simulator(self) -> Simulator[ObsT]:
         """A fresh simulator; call ``reset`` on it before use."""
 
     @abstractmethod
-    def extractor(self) -> StateExtractor:
+    def extractor(self) -> StateExtractor[ObsT]:
         """The state extractor whose features the learner splits on."""
 
     @abstractmethod
-    def instructed(self, observation: Observation) -> Command:
+    def instructed(self, observation: ObsT) -> Command:
         """What a person instructed in the activity would do here (the paper's Table I).
 
         Decides only from what the robot can observe, so a policy can match it exactly.
         """
 
     @abstractmethod
-    def label(self, observation: Observation) -> StateLabel:
+    def label(self, observation: ObsT) -> StateLabel:
         """The Table I situation of ``observation``."""
 
     @abstractmethod
     def table_rows(self) -> tuple[TableRow, ...]:
         """Every row of Table I, in the paper's order."""
 
-    def perception(self) -> "Perception | None":
+    def perception(self) -> "Perception[ObsT] | None":
         """The activity's perception hooks for real sensors (see :mod:`facilitator.perception`),
         or None if it has none yet."""
         return None
 
-    def robot_memory(self) -> "RobotMemory | None":
+    def robot_memory(self) -> "RobotMemory[ObsT] | None":
         """What the robot remembers of its own actions when it runs the activity on sensors
         (see :mod:`facilitator.memory`), or None if the activity cannot run on a robot yet."""
         return None

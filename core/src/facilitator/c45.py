@@ -33,6 +33,10 @@ _EPS = 1e-9
 _PRUNE_MARGIN = 0.1
 
 
+#: The node arrays of a grown tree: feature, threshold, left, right, missing_left.
+NodeArrays = tuple[list[int], list[float], list[int], list[int], list[bool]]
+
+
 @dataclass(frozen=True)
 class _Split:
     feature: int
@@ -77,7 +81,9 @@ class C45:
         self.max_depth = max_depth
         self.criterion = criterion
 
-    def fit(self, rows: Sequence[Sequence[float]], labels: Sequence[str]):
+    def fit(
+        self, rows: Sequence[Sequence[float]], labels: Sequence[str]
+    ) -> tuple[NodeArrays, list[str]]:
         """Node arrays (feature, threshold, left, right, missing_left) and the class names."""
         self.classes = sorted(set(labels))
         index = {c: i for i, c in enumerate(self.classes)}
@@ -179,9 +185,9 @@ class C45:
             # Known versus unknown is itself a split: "the robot is beside a player or not".
             sizes = np.array([total_known.sum(), miss_counts.sum()])
             gain = base - (sizes[0] * _entropy(total_known) + sizes[1] * _entropy(miss_counts)) / n
-            info = float(_split_info(sizes, n))
-            if info > _EPS:
-                out.append(_Split(f, KNOWN, False, float(gain), float(gain) / info))
+            known_info = float(_split_info(sizes, n))
+            if known_info > _EPS:
+                out.append(_Split(f, KNOWN, False, float(gain), float(gain) / known_info))
         return out
 
     # --- pruning ----------------------------------------------------------------------------
@@ -208,16 +214,17 @@ class C45:
             return 0.0
         return n * _upper_limit(round(errors), n, self.confidence or 0.25)
 
-    def _compact(self) -> tuple[list[int], list[float], list[int], list[int], list[bool]]:
-        out: tuple[list[int], list[float], list[int], list[int], list[bool]] = ([], [], [], [], [])
+    def _compact(self) -> NodeArrays:
+        out: NodeArrays = ([], [], [], [], [])
 
         def visit(node: int) -> int:
             feature, threshold, left, right, missing_left = self.nodes[node]
             index = len(out[0])
-            for column, value in zip(
-                out, (feature, threshold, LEAF, LEAF, missing_left), strict=True
-            ):
-                column.append(value)
+            out[0].append(feature)
+            out[1].append(threshold)
+            out[2].append(LEAF)
+            out[3].append(LEAF)
+            out[4].append(missing_left)
             if feature != LEAF:
                 out[2][index] = visit(left)
                 out[3][index] = visit(right)

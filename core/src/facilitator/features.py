@@ -9,9 +9,9 @@ import hashlib
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from typing import Literal
+from typing import Generic, Literal
 
-from facilitator.models import OCCLUDED, FrozenModel, Observation, UserObservation
+from facilitator.models import OCCLUDED, FrozenModel, ObsT, UserObservation
 
 MISSING = math.nan
 
@@ -39,12 +39,14 @@ def flag(value: bool | None) -> float:
     return MISSING if value is None else float(value)
 
 
-class StateExtractor(ABC):
-    """Turns observations into feature vectors for the learner and the policy.
+class StateExtractor(ABC, Generic[ObsT]):
+    """Turns observations of type ``ObsT`` into feature vectors for the learner and the policy.
 
     Subclasses list their ``features`` and implement :meth:`extract`. The default user
     features (request, wait rank, robot beside, observed state) suit most activities; override
-    :attr:`user_features` and :meth:`extract_user` together to change them.
+    :attr:`user_features` and :meth:`extract_user` together to change them. A subclass names
+    its activity's observation type, ``class BingoExtractor(StateExtractor[BingoObservation])``,
+    and its :meth:`extract` takes that type.
     """
 
     features: tuple[FeatureSpec, ...]
@@ -59,7 +61,7 @@ class StateExtractor(ABC):
         return f"they are {state.replace('_', ' ')}"
 
     @abstractmethod
-    def extract(self, observation: Observation) -> list[float]:
+    def extract(self, observation: ObsT) -> list[float]:
         """Activity features of ``observation``, in the order of :attr:`features`."""
 
     @property
@@ -80,7 +82,7 @@ class StateExtractor(ABC):
             *states,
         )
 
-    def extract_user(self, observation: Observation, user: UserObservation) -> list[float]:
+    def extract_user(self, observation: ObsT, user: UserObservation) -> list[float]:
         """User features of ``user`` in ``observation``."""
         queue = [u.id for u in observation.requests]
         rank = queue.index(user.id) + 1 if user.id in queue else MISSING

@@ -208,7 +208,7 @@ class Episode:
         self,
         decide: Decider,
         *,
-        before: Callable[[Observation, Choice], None] | None = None,
+        before: Callable[[Observation, Choice], object] | None = None,
         max_steps: int | None = None,
     ) -> Iterator[Turn]:
         """Play to the end, ``decide`` choosing every command; yields each turn.

@@ -17,8 +17,10 @@ from collections.abc import Sequence
 from typing import Literal
 
 import numpy as np
-from sklearn.base import BaseEstimator
-from sklearn.tree import DecisionTreeClassifier
+
+# scikit-learn ships no type information.
+from sklearn.base import BaseEstimator  # type: ignore[import-untyped]
+from sklearn.tree import DecisionTreeClassifier  # type: ignore[import-untyped]
 
 from facilitator.activity import Activity
 from facilitator.c45 import C45, KNOWN

@@ -13,11 +13,11 @@ A memory is pure bookkeeping: no camera, driver or simulator is touched here.
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from typing import Literal
+from typing import Generic, Literal
 
 from pydantic import Field
 
-from facilitator.models import Command, FrozenModel, Observation
+from facilitator.models import Command, FrozenModel, Observation, ObsT
 from facilitator.perception import Frame, Perception, RequestReading, StateReader, StateReading
 
 
@@ -47,12 +47,13 @@ class Performance(FrozenModel):
     observation: Observation
 
 
-class RobotMemory(ABC):
+class RobotMemory(ABC, Generic[ObsT]):
     """What an activity's robot remembers of its own actions, game after game.
 
     ``start`` opens a game from the session's seed (a robot draws its own calls reproducibly
     from it); ``perform`` works out one command before the drivers carry it out; ``sense``
-    folds perception's readings into the observation after the behavior has finished.
+    folds perception's readings into the observation after the behavior has finished. ``ObsT``
+    is the activity's observation type: ``class BingoMemory(RobotMemory[BingoObservation])``.
     """
 
     @abstractmethod
@@ -63,7 +64,7 @@ class RobotMemory(ABC):
         players: int,
         names: Sequence[str] | None = None,
         coverage: bool = False,
-    ) -> Observation:
+    ) -> ObsT:
         """The first observation of a game: players seated, nothing done, nothing sensed yet.
 
         ``coverage`` opens the game a simulated room stages with every situation, should the
@@ -71,27 +72,25 @@ class RobotMemory(ABC):
         """
 
     @abstractmethod
-    def perform(self, observation: Observation, command: Command) -> Performance:
+    def perform(self, observation: ObsT, command: Command) -> Performance:
         """What ``command`` means in ``observation``: the speech, the goal, the robot's update.
 
         Raises :class:`facilitator.errors.FacilitatorError` for a command the activity does
         not know, or one aimed at nobody or at a player who is not there.
         """
 
-    def read_states(
-        self, reader: StateReader, frame: Frame, observation: Observation
-    ) -> StateReading:
+    def read_states(self, reader: StateReader, frame: Frame, observation: ObsT) -> StateReading:
         """Read the players' materials in ``frame``; an activity passes what its reader needs."""
         return reader.read(frame)
 
     def sense(
         self,
-        observation: Observation,
-        perception: Perception,
+        observation: ObsT,
+        perception: Perception[ObsT],
         *,
         states: StateReading | None = None,
         requests: RequestReading | None = None,
-    ) -> Observation:
+    ) -> ObsT:
         """``observation`` with what the sensors read now.
 
         By default every reading counts (see :meth:`Perception.observe`); an activity whose

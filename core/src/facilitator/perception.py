@@ -19,13 +19,13 @@ as OpenCV gives them; this module itself needs no image library.
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Protocol, runtime_checkable
+from typing import Any, Generic, Protocol, runtime_checkable
 
 import numpy as np
 from pydantic import Field, SerializeAsAny
 
 from facilitator.errors import FacilitatorError
-from facilitator.models import OCCLUDED, FrozenModel, Observation, WorldState
+from facilitator.models import OCCLUDED, FrozenModel, ObsT, WorldState
 
 #: A camera frame: ``uint8`` of shape (height, width, 3) in BGR order; an IR frame may also be
 #: (height, width).
@@ -161,8 +161,12 @@ class RoomRenderer(Protocol):
         ...
 
 
-class Perception(ABC):
-    """An activity's perception hooks on real sensors."""
+class Perception(ABC, Generic[ObsT]):
+    """An activity's perception hooks on real sensors, folding readings into ``ObsT``.
+
+    ``ObsT`` is the activity's observation type:
+    ``class BingoPerception(Perception[BingoObservation])``.
+    """
 
     @abstractmethod
     def render_materials(self, folder: Path, *, seed: int, players: int) -> tuple[Path, ...]:
@@ -202,16 +206,16 @@ class Perception(ABC):
         return None
 
     @abstractmethod
-    def card_owner(self, card_id: str, observation: Observation) -> str | None:
+    def card_owner(self, card_id: str, observation: ObsT) -> str | None:
         """The id of the user in ``observation`` who holds ``card_id``, or None."""
 
     def observe(
         self,
-        observation: Observation,
+        observation: ObsT,
         *,
         states: StateReading | None = None,
         requests: RequestReading | None = None,
-    ) -> Observation:
+    ) -> ObsT:
         """``observation`` with what the sensors now show folded in.
 
         With ``states``, every user's activity state becomes what their material shows, or
@@ -239,7 +243,7 @@ class Perception(ABC):
         return observation.model_copy(update={"users": tuple(users)})
 
 
-def perception_of(activity: object) -> Perception:
+def perception_of(activity: object) -> Perception[Any]:
     """The perception hooks of ``activity``, or one clear error if it has none."""
     hooks = activity.perception() if hasattr(activity, "perception") else None
     name = getattr(activity, "name", type(activity).__name__)

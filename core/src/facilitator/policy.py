@@ -10,7 +10,7 @@ import json
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
-from typing import Literal
+from typing import Final, Literal
 
 from pydantic import Field, ValidationError
 
@@ -22,8 +22,8 @@ from facilitator.models import Command, FrozenModel, Observation
 from facilitator.models.trajectory import utc_now
 from facilitator.tree import Tree
 
-POLICY_FORMAT = "facilitator.policy"
-POLICY_VERSION = 1
+POLICY_FORMAT: Final = "facilitator.policy"
+POLICY_VERSION: Final = 1
 
 
 class TrainingSummary(FrozenModel):

@@ -93,7 +93,9 @@ def step_model(observation_type: type[Observation]) -> type[Step]:
 def line_adapter(observation_type: type[Observation]) -> TypeAdapter[Any]:
     """The ``TypeAdapter`` of one trajectory line for an activity's observation class."""
     line = step_model(observation_type) | TrajectoryHeader | Undo | TrajectoryEnd
-    return TypeAdapter(Annotated[line, Field(discriminator="kind")])
+    # The union is built at run time from the activity's class, so it has no static type.
+    annotated: Any = Annotated[line, Field(discriminator="kind")]
+    return TypeAdapter(annotated)
 
 
 _header_adapter = TypeAdapter(TrajectoryHeader)

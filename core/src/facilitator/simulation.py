@@ -12,11 +12,14 @@ a simulator (a robot's memory of its own game).
 
 from abc import abstractmethod
 from collections.abc import Callable, Sequence
-from typing import ClassVar, Generic, Protocol, TypeVar
+from typing import ClassVar, Generic, Protocol
+
+# typing's own TypeVar takes a default only from Python 3.13; pydantic depends on this module.
+from typing_extensions import TypeVar
 
 from facilitator.activity import Simulator, StepResult
 from facilitator.errors import FacilitatorError
-from facilitator.models import Command, Event, Repertoire, WorldState
+from facilitator.models import Command, Event, Observation, Repertoire, WorldState
 
 #: The ``kind`` of the event that says a game was stopped at the step cap.
 TIMEOUT = "timeout"
@@ -37,6 +40,8 @@ class Participant(Protocol):
 
 
 UserT = TypeVar("UserT", bound=Participant)
+#: The simulator's observation type; ``BaseSimulator[User]`` alone means plain observations.
+SimObsT = TypeVar("SimObsT", bound=Observation, default=Observation)
 
 
 def command_target(command: Command, repertoire: Repertoire, user_ids: Sequence[str]) -> str | None:
@@ -61,13 +66,14 @@ def command_target(command: Command, repertoire: Repertoire, user_ids: Sequence[
     )
 
 
-class BaseSimulator(Simulator, Generic[UserT]):
+class BaseSimulator(Simulator[SimObsT], Generic[UserT, SimObsT]):
     """A simulator whose ``apply`` checks, counts, speaks and caps; subclasses say the rest.
 
     A subclass gives :attr:`repertoire`, implements :meth:`users`, :meth:`perform`, ``reset``
     (calling :meth:`start` first), ``world`` and ``observe``, and may override
     :meth:`speech_fields` and :meth:`snapshot`. It reads :attr:`k` for the step count and
-    sets :attr:`done` when its game ends.
+    sets :attr:`done` when its game ends. It is generic over its users' type and its
+    observation type: ``class BingoSimulator(BaseSimulator[Player, BingoObservation])``.
     """
 
     #: The behaviors commands are checked against.
@@ -107,7 +113,7 @@ class BaseSimulator(Simulator, Generic[UserT]):
         """The world state after a step, or a function that builds it (see StepResult)."""
         return self.world
 
-    def apply(self, command: Command) -> StepResult:
+    def apply(self, command: Command) -> StepResult[SimObsT]:
         """Check ``command``, say it, perform it and return the new world, observation, events."""
         if self.done:
             raise FacilitatorError("the game has ended; reset the simulator for a new one")

@@ -200,10 +200,11 @@ def raise_thin_splits(
             node = left[node] if support[left[node]] >= support[right[node]] else right[node]
             f = feature[node]
         index = len(out[0])
-        for column, value in zip(
-            out, (f, threshold[node], LEAF, LEAF, missing_left[node]), strict=True
-        ):
-            column.append(value)  # type: ignore[arg-type]
+        out[0].append(f)
+        out[1].append(threshold[node])
+        out[2].append(LEAF)
+        out[3].append(LEAF)
+        out[4].append(missing_left[node])
         if f != LEAF:
             out[2][index] = build(left[node])
             out[3][index] = build(right[node])

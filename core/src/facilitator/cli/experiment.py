@@ -2,8 +2,12 @@
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from facilitator.cli.common import add_activity
+
+if TYPE_CHECKING:
+    from facilitator.experiments import Scenario1, Scenario2, Scenario3
 
 _DEFAULT_GAMES = {1: 6, 2: 3, 3: 20}
 
@@ -51,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
     if args.mistakes and args.scenario != 1:
         raise FacilitatorError("--mistakes applies to scenario 1 only")
     games = positive(args.games or _DEFAULT_GAMES[args.scenario], "--games")
+    result: Scenario1 | Scenario2 | Scenario3
     with progress(f"scenario {args.scenario}") as update:
         if args.scenario == 1:
             result = experiments.scenario1(

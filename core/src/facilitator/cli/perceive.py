@@ -75,10 +75,10 @@ def run(args: argparse.Namespace) -> int:
     for path in args.images:
         frame = hooks.load_frame(path, ir=args.ir)
         if args.ir:
-            reading = detector.detect(frame)
-            line = {"image": str(path), **reading.model_dump(mode="json")}
+            requests = detector.detect(frame)
+            line = {"image": str(path), **requests.model_dump(mode="json")}
         else:
-            reading = reader.read(frame, called=called)
-            line = {"image": str(path), **reading.model_dump(mode="json")}
+            states = reader.read(frame, called=called)
+            line = {"image": str(path), **states.model_dump(mode="json")}
         print(json.dumps(line), flush=True)
     return 0

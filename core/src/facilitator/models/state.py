@@ -6,7 +6,7 @@ produce the same observation type, so a policy learned in simulation runs on the
 Activities subclass :class:`WorldState` and :class:`Observation` to add their own fields.
 """
 
-from typing import Self
+from typing import Self, TypeVar
 
 from pydantic import Field, model_validator
 
@@ -122,3 +122,8 @@ class Observation(FrozenModel):
         """The user the robot is beside, or None when it is at its home position."""
         at = self.robot.at_user
         return None if at is None else self.user(at)
+
+
+#: The observation type an activity's simulator, extractor, memory and perception share, as
+#: Gymnasium's ``Env[ObsType, ActType]``: a plugin writes ``Activity[BingoObservation]``.
+ObsT = TypeVar("ObsT", bound=Observation)

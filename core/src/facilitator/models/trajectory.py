@@ -5,7 +5,7 @@ improved state extractor can still learn from old demonstrations.
 """
 
 from datetime import UTC, datetime
-from typing import Literal, Self
+from typing import Final, Literal, Self
 
 from pydantic import Field, SerializeAsAny, model_validator
 
@@ -13,8 +13,8 @@ from facilitator.models.base import FrozenModel
 from facilitator.models.commands import Command
 from facilitator.models.state import Observation
 
-TRAJECTORY_FORMAT = "facilitator.trajectory"
-TRAJECTORY_VERSION = 1
+TRAJECTORY_FORMAT: Final = "facilitator.trajectory"
+TRAJECTORY_VERSION: Final = 1
 
 
 def utc_now() -> datetime:

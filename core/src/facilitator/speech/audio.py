@@ -15,6 +15,7 @@ import threading
 import wave
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -110,7 +111,7 @@ def resample(samples: np.ndarray, rate: int) -> np.ndarray:
     """A whole recording at ``rate`` as 16 kHz samples (polyphase filtering, all at once)."""
     if rate == RATE:
         return _to_int16(np.asarray(samples, dtype=np.float64))
-    from scipy.signal import resample_poly
+    from scipy.signal import resample_poly  # type: ignore[import-untyped]  # SciPy has no stubs
 
     common = math.gcd(RATE, rate)
     return _to_int16(
@@ -154,7 +155,7 @@ def read_wav(path: Path) -> np.ndarray:
 def load_sounddevice():
     """``sounddevice``, or one clear error when PortAudio is missing (it raises OSError)."""
     try:
-        import sounddevice
+        import sounddevice  # type: ignore[import-untyped]  # sounddevice ships no types
     except OSError:
         raise FacilitatorError(
             "no microphone: the PortAudio library is not installed (apt-get install "
@@ -190,7 +191,7 @@ class Microphone:
         self.rate = self._pick_rate(float(info["default_samplerate"]))
         self._block = max(1, round(self.rate * block_ms / 1000))
         self._queue: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=200)
-        self._stream = None
+        self._stream: Any = None  # a sounddevice.InputStream once open (untyped library)
         self._stopped = threading.Event()
         self.dropped = 0
 

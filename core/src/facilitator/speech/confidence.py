@@ -171,7 +171,10 @@ class Evidence:
     def gather(cls, decoder, loop, audio: np.ndarray) -> "Evidence":
         """Read both PocketSphinx searches after ``end_utt``."""
         hyp, loop_hyp = decoder.hyp(), loop.hyp()
-        words, fillers, phones, counts = [], [], [], []
+        words: list[tuple[str, int, int, float]] = []
+        fillers: list[tuple[int, int]] = []
+        phones: list[str] = []
+        counts: list[int] = []
         if hyp is not None:
             for seg in decoder.seg():
                 if seg.word in FILLERS:

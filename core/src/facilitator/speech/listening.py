@@ -34,7 +34,7 @@ class Listener:
     """
 
     def __init__(self, recognizer: CommandRecognizer, *, source: str | None = None) -> None:
-        from pocketsphinx import Endpointer, Vad
+        from pocketsphinx import Endpointer, Vad  # type: ignore[import-untyped]  # untyped
 
         self.recognizer = recognizer
         settings = recognizer.settings

@@ -62,7 +62,7 @@ class RecognizerSettings(FrozenModel):
 
 
 def _model_paths() -> tuple[str, str, str]:
-    from pocketsphinx import get_model_path
+    from pocketsphinx import get_model_path  # type: ignore[import-untyped]  # no types shipped
 
     return (
         get_model_path("en-us/en-us"),

@@ -43,8 +43,10 @@ class TeachingApp(App[None]):
     CSS_PATH = "app.tcss"
     TITLE = "facilitator"
     ENABLE_COMMAND_PALETTE = False
-    HORIZONTAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-narrow"), (110, "-wide")]
-    VERTICAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-short"), (32, "-tall")]
+    # Textual annotates these ``ClassVar[...] | None``, which type checkers read as instance
+    # variables; they are class variables.
+    HORIZONTAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-narrow"), (110, "-wide")]  # type: ignore[misc]
+    VERTICAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-short"), (32, "-tall")]  # type: ignore[misc]
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding("f1,question_mark", "help", "Help", tooltip="this list of keys"),
         Binding("f2", "show('demonstrate')", "Demonstrate", tooltip="Demonstrate: play a game"),
@@ -131,7 +133,7 @@ class TeachingApp(App[None]):
             self.notify(str(exc), severity="error", timeout=10)
             self.new_game()
             return
-        self._show_demonstration()
+        self._show_demonstration(self.session)
 
     def new_game(self) -> None:
         """Go to the set-up of a new game."""
@@ -142,16 +144,16 @@ class TeachingApp(App[None]):
         """Begin demonstrating a game set up with ``settings``."""
         assert self.session is not None
         self.session.start(settings, guided)
-        self._show_demonstration()
+        self._show_demonstration(self.session)
 
-    def _show_demonstration(self) -> None:
+    def _show_demonstration(self, session: ActivitySession) -> None:
         if self.is_screen_installed("demonstrate"):
             old = self.get_screen("demonstrate")
             if old not in self.screen_stack:
                 self.uninstall_screen("demonstrate")
                 old.remove()
         if not self.is_screen_installed("demonstrate"):
-            self.install_screen(DemonstrateScreen(self.session), "demonstrate")
+            self.install_screen(DemonstrateScreen(session), "demonstrate")
         self._replace_top("demonstrate")
         self.call_after_refresh(_freeze_heap)
 

@@ -26,10 +26,13 @@ async def shoot(path: Path, size: tuple[int, int], steps: int) -> None:
         async with app.run_test(size=size) as pilot:
             await pilot.press("enter")
             session = app.session
+            assert session is not None  # Enter started the game
             for _ in range(steps):
                 await app.workers.wait_for_complete()
                 await pilot.pause()
-                await give(pilot, session.activity.instructed(session.demonstration.observation))
+                demo = session.demonstration
+                assert demo is not None
+                await give(pilot, session.activity.instructed(demo.observation))
             await app.workers.wait_for_complete()
             await pilot.pause()
             path.parent.mkdir(parents=True, exist_ok=True)

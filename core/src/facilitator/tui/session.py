@@ -4,7 +4,7 @@ No Textual here: the app, its screens and the benchmarks share this state.
 """
 
 import secrets
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -44,7 +44,7 @@ class ActivitySession:
     activity: Activity
     folder: ActivityFolder
     options: StartOptions
-    panel_factories: dict[str, Callable[[], object]] = field(default_factory=dict)
+    panel_factories: Mapping[str, Callable[[], object]] = field(default_factory=dict)
     demonstration: Demonstration | None = None
     guidance: Guidance = field(default_factory=Guidance)
     #: The policy learned last (in the Teach screen, or loaded from the data folder).

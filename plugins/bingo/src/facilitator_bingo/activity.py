@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from facilitator_bingo.perception import BingoPerception
 
 
-class BingoActivity(Activity):
+class BingoActivity(Activity[BingoObservation]):
     """Bingo as in the paper: the robot calls numbers, helps players, jokes and celebrates."""
 
     name: ClassVar[str] = "bingo"
@@ -44,11 +44,11 @@ class BingoActivity(Activity):
         """Bingo's state extractor."""
         return BingoExtractor()
 
-    def instructed(self, observation: BingoObservation) -> Command:  # type: ignore[override]
+    def instructed(self, observation: BingoObservation) -> Command:
         """Table I's expected behavior for ``observation``."""
         return instructed.instructed(observation)
 
-    def label(self, observation: BingoObservation) -> StateLabel:  # type: ignore[override]
+    def label(self, observation: BingoObservation) -> StateLabel:
         """Table I's situation for ``observation``."""
         return instructed.label(observation)
 

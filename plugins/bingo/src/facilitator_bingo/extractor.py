@@ -13,7 +13,7 @@ from facilitator_bingo.world import BingoObservation
 _BESIDE_STATES = (*rules.CARD_STATES, "occluded")
 
 
-class BingoExtractor(StateExtractor):
+class BingoExtractor(StateExtractor[BingoObservation]):
     """Features of a Bingo observation; user features are the core's defaults."""
 
     user_states = rules.CARD_STATES
@@ -47,7 +47,7 @@ class BingoExtractor(StateExtractor):
         """A player's state is what their card shows."""
         return f"their card shows {state}"
 
-    def extract(self, observation: BingoObservation) -> list[float]:  # type: ignore[override]
+    def extract(self, observation: BingoObservation) -> list[float]:
         """Feature values of ``observation`` in the order of :attr:`features`."""
         beside = observation.beside
         at = observation.robot.at_user

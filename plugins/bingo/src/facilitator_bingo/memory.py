@@ -38,7 +38,7 @@ from facilitator_bingo.simulator import (
 from facilitator_bingo.world import BingoObservation
 
 
-class BingoMemory(RobotMemory):
+class BingoMemory(RobotMemory[BingoObservation]):
     """The robot's own part of a Bingo game: its calls, greeting, jokes, winner and position.
 
     Besides what the observation carries it keeps the game's call order and how many jokes it
@@ -79,7 +79,7 @@ class BingoMemory(RobotMemory):
         )
         return BingoObservation(k=0, robot=RobotState(), users=users)
 
-    def perform(self, observation: Observation, command: Command) -> Performance:
+    def perform(self, observation: BingoObservation, command: Command) -> Performance:
         """The speech, goal and the robot's own next observation for ``command``.
 
         The players' part is carried over unchanged: what they do in answer is for
@@ -134,15 +134,15 @@ class BingoMemory(RobotMemory):
         return {}
 
     def read_states(
-        self, reader: StateReader, frame: Frame, observation: Observation
+        self, reader: StateReader, frame: Frame, observation: BingoObservation
     ) -> StateReading:
         """The cards in ``frame``, judged against the numbers the robot has called."""
         return reader.read(frame, called=_bingo(observation).called)
 
     def sense(
         self,
-        observation: Observation,
-        perception: Perception,
+        observation: BingoObservation,
+        perception: Perception[BingoObservation],
         *,
         states: StateReading | None = None,
         requests: RequestReading | None = None,

@@ -131,7 +131,7 @@ def missed(card: Card, marked: Iterable[int], called: Iterable[int]) -> frozense
     return (card.numbers & frozenset(called)) - frozenset(marked)
 
 
-def card_state(card: Card, marked: Iterable[int], called: Sequence[int] | frozenset[int]) -> str:
+def card_state(card: Card, marked: Iterable[int], called: Iterable[int]) -> str:
     """The user activity state a card shows, given its markers and the numbers called.
 
     A wrong marker comes first: a line cannot be confirmed while an uncalled number carries a

@@ -62,7 +62,7 @@ def seat_location(seat: int, players: int) -> Point:
     return Point(x=3.0, y=round(seat - (players - 1) / 2, 2))
 
 
-class BingoSimulator(simulation.BaseSimulator[Player]):
+class BingoSimulator(simulation.BaseSimulator[Player, BingoObservation]):
     """Simulates a Bingo game; deterministic for a seed, whatever commands it is given."""
 
     repertoire = b.REPERTOIRE
@@ -252,18 +252,13 @@ class BingoSimulator(simulation.BaseSimulator[Player]):
             (p.id, p.name, p.seat, frozenset(p.marked), p.request_since, p.visible)
             for p in self._players
         ]
-        fields = {
-            "k": self.k,
-            "robot": self._robot,
-            "done": self.done,
-            "cards": cards,
-            "called": called,
-            "greeted": self._greeted,
-            "calls_since_joke": self._since_joke,
-            "jokes_told": self._jokes,
-            "winner": self._winner,
-            "farewell": self._farewell,
-        }
+        k, robot, done, winner = self.k, self._robot, self.done, self._winner
+        greeted, since_joke, jokes, farewell = (
+            self._greeted,
+            self._since_joke,
+            self._jokes,
+            self._farewell,
+        )
 
         def build() -> BingoWorld:
             return BingoWorld(
@@ -281,7 +276,16 @@ class BingoSimulator(simulation.BaseSimulator[Player]):
                     for uid, name, seat, marked, since, visible in users
                 ),
                 marked=tuple(tuple(sorted(user[3])) for user in users),
-                **fields,
+                k=k,
+                robot=robot,
+                done=done,
+                cards=cards,
+                called=called,
+                greeted=greeted,
+                calls_since_joke=since_joke,
+                jokes_told=jokes,
+                winner=winner,
+                farewell=farewell,
             )
 
         return build

@@ -6,7 +6,7 @@ y/n, as in the paper). With guided teaching the screen proposes the next command
 policy learned so far, and Enter accepts it.
 """
 
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 from textual import events, work
 from textual.app import ComposeResult
@@ -30,6 +30,10 @@ from facilitator.tui.widgets.palette import BehaviorPalette
 from facilitator.tui.widgets.panel import panel_for
 from facilitator.tui.widgets.room import RoomView
 from facilitator.tui.widgets.steplog import StepLog
+
+if TYPE_CHECKING:
+    from facilitator.models import Trajectory
+    from facilitator.policy import Decision
 
 
 def describe(command: Command, session: ActivitySession) -> str:
@@ -96,10 +100,11 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
         assert session.demonstration is not None
         self.demo = session.demonstration
         self.keys = {key: name for name, key in session.keys.items()}
-        self.proposal = None
+        self.proposal: Decision | None = None
         self._generation = 0
         self._message: Content | None = None
-        self._others = None  # the folder's other demonstrations, loaded once for live learning
+        # The folder's other demonstrations, loaded once for live learning.
+        self._others: list[Trajectory] | None = None
         self._offers: bool | None = None
         #: A behavior aimed at a player, waiting for the player's number.
         self.pending: str | None = None

@@ -29,13 +29,14 @@ def key_label(keys: str) -> str:
     return " / ".join(out)
 
 
-def binding_rows(bindings: Iterable[Binding]) -> list[tuple[str, str]]:
+def binding_rows(bindings: Iterable[BindingType]) -> list[tuple[str, str]]:
     """(keys, what they do) for every binding with a description.
 
     The footer has room for a word or two (the description); the help says it in full (the
-    binding's tooltip) where there is one.
+    binding's tooltip) where there is one. A binding given as a tuple is read as Textual does.
     """
-    return [(key_label(b.key), b.tooltip or b.description) for b in bindings if b.description]
+    made = (b if isinstance(b, Binding) else Binding(*b) for b in bindings)
+    return [(key_label(b.key), b.tooltip or b.description) for b in made if b.description]
 
 
 class HelpScreen(ModalScreen[None]):
@@ -72,7 +73,7 @@ class HelpScreen(ModalScreen[None]):
 
 
 def sections_for(
-    app_bindings: Iterable[Binding], screen: Screen, behavior_keys: dict[str, str] | None
+    app_bindings: Iterable[BindingType], screen: Screen, behavior_keys: dict[str, str] | None
 ) -> list[tuple[str, list[tuple[str, str]]]]:
     """The help's sections for ``screen``: its keys, the behavior keys, the app's keys."""
     # HELP_KEYS lists what a screen's widgets do with keys that are not bindings of its own.

@@ -3,6 +3,7 @@ and evaluate it on simulated games as the paper's Table I."""
 
 from typing import ClassVar
 
+from rich.text import Text
 from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
@@ -13,6 +14,7 @@ from textual.widgets import ContentSwitcher, DataTable, Footer, Header, Static
 from textual.worker import get_current_worker
 
 from facilitator.errors import FacilitatorError
+from facilitator.tally import Tally
 from facilitator.tui.coverage import coverage
 from facilitator.tui.datafolder import Recording
 from facilitator.tui.guidance import plural
@@ -55,7 +57,7 @@ class TeachScreen(Screen[None]):
 
     AUTO_FOCUS = "#recordings"
     BINDINGS: ClassVar[list[BindingType]] = [
-        Binding("space", "toggle", "Choose", tooltip="choose or drop the highlighted game"),
+        Binding("space", "choose", "Choose", tooltip="choose or drop the highlighted game"),
         Binding(
             "a",
             "choose_all",
@@ -104,13 +106,15 @@ class TeachScreen(Screen[None]):
         self.chosen: set[str] = set()
         self.games = 20
         #: Table I of the last evaluation, or None before any.
-        self.tally = None
+        self.tally: Tally | None = None
 
     def compose(self) -> ComposeResult:
         yield Header()
         with Vertical(id="recordings-box") as box:
             box.border_title = "Demonstrations · Space chooses · a all"
-            table = DataTable(id="recordings", cursor_type="row", zebra_stripes=True)
+            table: DataTable[str | Text] = DataTable(
+                id="recordings", cursor_type="row", zebra_stripes=True
+            )
             yield table
         with ContentSwitcher(initial="rules", id="views"):
             with VerticalScroll(id="rules") as rules:
@@ -141,7 +145,7 @@ class TeachScreen(Screen[None]):
         # The tables' columns depend on the terminal's width.
         self._fill_coverage()
         if self.tally is not None:
-            self._show_tally()
+            self._show_tally(self.tally)
 
     # --- demonstrations ---------------------------------------------------------------------
 
@@ -193,7 +197,7 @@ class TeachScreen(Screen[None]):
             if r.path.name in self.chosen and r.trajectory is not None
         ]
 
-    def action_toggle(self) -> None:
+    def action_choose(self) -> None:
         """Choose or drop the highlighted demonstration."""
         table = self.query_one("#recordings", DataTable)
         if not self.recordings:
@@ -323,15 +327,15 @@ class TeachScreen(Screen[None]):
 
     def _evaluated(self, tally, games: int) -> None:
         self.tally = tally
-        self._show_tally()
+        self._show_tally(tally)
         players = self.session.activity.default_players
         self._status(
             f"Table I: {games} games · {players} players · {tally.steps} steps · "
             f"{tally.success_rate:.1%} as expected"
         )
 
-    def _show_tally(self) -> None:
-        lines = self.tally.lines()
+    def _show_tally(self, tally: Tally) -> None:
+        lines = tally.lines()
         self.query_one("#evaluation-table", TallyTable).show(lines)
         self.query_one("#evaluation").border_subtitle = footnote(
             line.assistance_request for line in lines

@@ -5,6 +5,8 @@ speech package's :class:`~facilitator.speech.confirm.ConfirmationFlow` decides w
 utterance or answer does, and this mixin acts on its events.
 """
 
+from typing import TYPE_CHECKING
+
 from textual import work
 from textual.content import Content
 from textual.widgets import Static
@@ -12,13 +14,35 @@ from textual.widgets import Static
 from facilitator.errors import FacilitatorError
 from facilitator.tui.screens.dialogs import ConfirmDialog
 
+if TYPE_CHECKING:
+    from textual.screen import Screen
 
-class VoiceCommands:
+    from facilitator.models import Command
+    from facilitator.tui.demonstration import Demonstration
+    from facilitator.tui.session import ActivitySession
+
+    # To the type checker the mixin is the screen it is mixed into; at run time a plain class.
+    _Host = Screen[None]
+else:
+    _Host = object
+
+
+class VoiceCommands(_Host):
     """Mixin for the Demonstrate screen: Space listens, the flow's events become actions.
 
     The screen supplies ``session``, ``demo``, ``say``, ``give``, ``describe_command``,
     ``action_undo`` and ``action_new_game``.
     """
+
+    if TYPE_CHECKING:
+        session: ActivitySession
+        demo: Demonstration
+
+        def say(self, message: str, error: bool = False) -> None: ...
+        def give(self, command: Command) -> bool: ...
+        def describe_command(self, command: Command) -> str: ...
+        def action_undo(self) -> None: ...
+        def action_new_game(self) -> None: ...
 
     flow = None  # the speech confirmation flow, made on first use
     listening = False

@@ -4,7 +4,7 @@ Step, play, pause and speed; the Table I tally grows live, and decisions the pol
 of (a situation the demonstrations never showed, thin or mixed support) are highlighted.
 """
 
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
@@ -21,6 +21,9 @@ from facilitator.tui.widgets.panel import panel_for
 from facilitator.tui.widgets.room import RoomView
 from facilitator.tui.widgets.steplog import StepLog
 from facilitator.tui.widgets.tally import TallyTable, footnote
+
+if TYPE_CHECKING:
+    from facilitator.policy import Policy
 
 SPEEDS = (1, 2, 5, 10, 20, 50, 100, 200)
 #: The screen redraws at most this often; faster speeds play several steps per frame.
@@ -49,7 +52,7 @@ class WatchScreen(Screen[None]):
         super().__init__()
         self.session = session
         self.runner: WatchRun | None = None
-        self.policy = None
+        self.policy: Policy | None = None
         self.speed = SPEEDS[3]
         self.timer: Timer | None = None
         self.last: Watched | None = None

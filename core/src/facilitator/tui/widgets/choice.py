@@ -30,7 +30,7 @@ class TickBox(Checkbox, inherit_bindings=False):
     def render(self) -> Content:
         # The button is drawn from BUTTON_INNER on each render, so it follows the value.
         self.BUTTON_INNER = "✓" if self.value else " "
-        return super().render()  # type: ignore[return-value]
+        return super().render()
 
 
 class Choice(Widget, can_focus=True):

@@ -6,7 +6,7 @@ it lists the fields the activity adds to the observation, and apart from them th
 the simulator's world state holds.
 """
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 from textual.containers import VerticalScroll
 from textual.content import Content
@@ -63,7 +63,7 @@ class GenericPanel(ActivityPanel):
         self.query_one("#truth", Static).update(Content("\n").join(truth))
 
 
-def panel_for(activity: Activity, factories: dict[str, Callable[[], object]]) -> ActivityPanel:
+def panel_for(activity: Activity, factories: Mapping[str, Callable[[], object]]) -> ActivityPanel:
     """The activity's registered panel, or the generic one if it has none (or it fails)."""
     factory = factories.get(activity.name)
     if factory is not None:

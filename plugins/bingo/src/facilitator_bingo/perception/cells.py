@@ -363,7 +363,7 @@ def _check_print(
     marked: frozenset[tuple[int, int]],
 ) -> GridReading:
     """Whether the printed digits and lines show where no marker covers them."""
-    grey = cv2.cvtColor(view, cv2.COLOR_BGR2GRAY).astype(np.float32) / 255
+    grey: np.ndarray = cv2.cvtColor(view, cv2.COLOR_BGR2GRAY).astype(np.float32) / 255
     grey = cv2.GaussianBlur(grey, (0, 0), 0.7)
     relative = grey / np.maximum(_local_white(grey), 0.02)
     seen = cv2.dilate(_gradient(relative), _K3)  # a pixel of misregistration is no miss

@@ -17,7 +17,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from facilitator.errors import DataFileError, FacilitatorError
-from facilitator.models import Observation
 from facilitator.perception import (
     Frame,
     IdentityRecognizer,
@@ -26,6 +25,7 @@ from facilitator.perception import (
     StateReader,
 )
 from facilitator_bingo.rules import session_cards
+from facilitator_bingo.world import BingoObservation
 
 if TYPE_CHECKING:
     from facilitator_bingo.perception.room import BingoRoom
@@ -46,7 +46,7 @@ def card_slot(card_id: str) -> int | None:
     return int(match.group(1)) - 1 if match and int(match.group(1)) >= 1 else None
 
 
-class BingoPerception(Perception):
+class BingoPerception(Perception[BingoObservation]):
     """The Bingo plugin's perception hooks; cheap to make, OpenCV loads on first use."""
 
     def render_materials(self, folder: Path, *, seed: int, players: int) -> tuple[Path, ...]:
@@ -149,7 +149,7 @@ class BingoPerception(Perception):
         """None: the card's identifier and the seat identify Bingo players."""
         return None
 
-    def card_owner(self, card_id: str, observation: Observation) -> str | None:
+    def card_owner(self, card_id: str, observation: BingoObservation) -> str | None:
         """The user sitting in the seat card ``card_id`` was dealt to."""
         slot = card_slot(card_id)
         return next((u.id for u in observation.users if u.seat == slot), None)

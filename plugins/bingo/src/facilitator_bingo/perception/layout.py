@@ -6,7 +6,7 @@ a homography from them is accurate over the whole grid, and with the white quiet
 decoding needs. Pure geometry: no OpenCV, so manifests and tests can use it cheaply.
 """
 
-from typing import Final
+from typing import Final, Literal
 
 import numpy as np
 
@@ -31,7 +31,13 @@ BORDER: Final = 0.09
 
 #: Fiducial corners in the order ArUco reports a marker's corners, and marker ids: the card in
 #: session slot ``s`` carries ids ``4 s + corner``.
-CORNERS: Final = ("top_left", "top_right", "bottom_right", "bottom_left")
+Corner = Literal["top_left", "top_right", "bottom_right", "bottom_left"]
+CORNERS: Final[tuple[Corner, Corner, Corner, Corner]] = (
+    "top_left",
+    "top_right",
+    "bottom_right",
+    "bottom_left",
+)
 # The 250-id dictionary rather than the 1000-id one: fewer valid codes, so a grid cell full of
 # digits is less often mistaken for a marker. Four ids per card leave room for 62 cards.
 ARUCO_DICTIONARY: Final = "DICT_4X4_250"

@@ -8,18 +8,18 @@ card back to its numbers without knowing how the card was drawn.
 import json
 import re
 from pathlib import Path
-from typing import Literal, Self
+from typing import Final, Literal, Self
 
 from pydantic import Field, TypeAdapter, model_validator
 
 from facilitator.errors import DataFileError
 from facilitator.jsonio import atomic_write_text, read_json_model
 from facilitator.models import FrozenModel
-from facilitator_bingo.perception.layout import ARUCO_DICTIONARY, CORNERS, marker_id
+from facilitator_bingo.perception.layout import ARUCO_DICTIONARY, CORNERS, Corner, marker_id
 from facilitator_bingo.rules import SIZE, Card
 
-MANIFEST_FORMAT = "facilitator-bingo.card"
-MANIFEST_VERSION = 1
+MANIFEST_FORMAT: Final = "facilitator-bingo.card"
+MANIFEST_VERSION: Final = 1
 #: Manifest file name for a card PNG: ``card-3.png`` → ``card-3.json``.
 MANIFEST_SUFFIX = ".json"
 
@@ -41,7 +41,7 @@ class CellBox(FrozenModel):
 class Fiducial(FrozenModel):
     """An ArUco marker printed on the card: its id and its corners (TL, TR, BR, BL) in pixels."""
 
-    corner: Literal["top_left", "top_right", "bottom_right", "bottom_left"]
+    corner: Corner
     id: int = Field(ge=0)
     points: tuple[Point2, Point2, Point2, Point2]
 

@@ -63,7 +63,7 @@ def draw_markers(
         mask = np.zeros(patch.shape[:2], np.uint8)
         cv2.fillPoly(mask, [pts - [x0, y0]], 255, cv2.LINE_AA)
         alpha = mask.astype(np.float32)[:, :, None] / 255
-        region = patch.astype(np.float32)
+        region: np.ndarray = patch.astype(np.float32)
         if rng.random() < 0.35:  # a translucent dauber: the number shows through
             density = rng.uniform(0.6, 0.85)
             tinted = region * (colour / 255)

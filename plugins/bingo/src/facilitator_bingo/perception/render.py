@@ -137,13 +137,11 @@ def card_manifest(
     fiducials = []
     for corner, name in enumerate(layout.CORNERS):
         points = to_pixels(layout.marker_square(corner), cell_pixels)
+        tl, tr, br, bl = ((round(float(x), 2), round(float(y), 2)) for x, y in points)
         fiducials.append(
-            Fiducial(
-                corner=name,
-                id=layout.marker_id(slot, corner),
-                points=tuple((round(float(x), 2), round(float(y), 2)) for x, y in points),
-            )
+            Fiducial(corner=name, id=layout.marker_id(slot, corner), points=(tl, tr, br, bl))
         )
+    top_left, top_right, bottom_right, bottom_left = fiducials
     return CardManifest(
         card_id=card.card_id,
         seed=seed,
@@ -154,6 +152,6 @@ def card_manifest(
         height=side,
         cell_pixels=cell_pixels,
         numbers=card.rows,
-        fiducials=tuple(fiducials),
+        fiducials=(top_left, top_right, bottom_right, bottom_left),
         cells=tuple(cells),
     )

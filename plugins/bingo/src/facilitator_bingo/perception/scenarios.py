@@ -5,7 +5,7 @@ Several cards in one photo share one game, so one call history serves them all;
 :func:`facilitator_bingo.rules.card_state` is the judge, so no state is assumed.
 """
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
@@ -22,9 +22,7 @@ from facilitator_bingo.rules import (
 )
 
 
-def _pick(
-    rng: np.random.Generator, pool: Sequence[int] | set[int], low: int, high: int
-) -> set[int]:
+def _pick(rng: np.random.Generator, pool: Iterable[int], low: int, high: int) -> set[int]:
     """Between ``low`` and ``high`` numbers from ``pool`` (fewer if the pool is smaller)."""
     items = sorted(pool)
     count = min(len(items), int(rng.integers(low, high + 1)))

@@ -127,9 +127,9 @@ def clutter(rng: np.random.Generator, image: np.ndarray, keep_out: np.ndarray, c
         ys, xs = np.nonzero(layer)
         if ys.size == 0 or np.any(keep_out[ys, xs]):
             continue
-        box = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
-        alpha = layer[box].astype(np.float32)[:, :, None] / 255
-        image[box] = image[box] * (1 - alpha) + alpha * colour
+        bounds = (slice(ys.min(), ys.max() + 1), slice(xs.min(), xs.max() + 1))
+        alpha = layer[bounds].astype(np.float32)[:, :, None] / 255
+        image[bounds] = image[bounds] * (1 - alpha) + alpha * colour
         if kind == "paper":  # lines of print on the paper
             for row in range(int(rng.integers(2, 6))):
                 yline = ys.min() + (row + 1) * (ys.max() - ys.min()) / 7
@@ -190,7 +190,7 @@ def lens_and_sensor(
         image = cv2.GaussianBlur(image, (0, 0), blur)
     if motion >= 1:
         length = max(2, round(motion))
-        kernel = np.zeros((length, length), np.float32)
+        kernel: np.ndarray = np.zeros((length, length), np.float32)
         kernel[length // 2, :] = 1 / length
         rotation = cv2.getRotationMatrix2D(
             ((length - 1) / 2, (length - 1) / 2), rng.uniform(0, 180), 1
@@ -206,4 +206,7 @@ def lens_and_sensor(
     ok, encoded = cv2.imencode(".jpg", frame, [cv2.IMWRITE_JPEG_QUALITY, int(jpeg)])
     if not ok:  # pragma: no cover - OpenCV always encodes a valid uint8 image
         raise RuntimeError("JPEG encoding failed")
-    return cv2.imdecode(encoded, cv2.IMREAD_COLOR)
+    decoded = cv2.imdecode(encoded, cv2.IMREAD_COLOR)
+    if decoded is None:  # pragma: no cover - OpenCV decodes the JPEG it just encoded
+        raise RuntimeError("JPEG decoding failed")
+    return decoded

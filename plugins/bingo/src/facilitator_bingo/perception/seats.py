@@ -9,7 +9,7 @@ the activity's observation. Saved as JSON, a calibration serves a whole session.
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Literal, Self
+from typing import Final, Literal, Self
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -18,7 +18,7 @@ from facilitator.errors import DataFileError, FacilitatorError
 from facilitator.jsonio import atomic_write_text, read_json_model
 from facilitator.models import FrozenModel, Point
 
-SEATS_FORMAT = "facilitator-bingo.seats"
+SEATS_FORMAT: Final = "facilitator-bingo.seats"
 #: Height of the table top the devices stand on, in metres.
 TABLE_HEIGHT = 0.75
 #: How far in front of a player their device stands, towards the robot, in metres.

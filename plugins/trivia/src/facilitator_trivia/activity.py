@@ -1,0 +1,74 @@
+"""The Trivia activity: the repertoire, simulator, extractor, question bank and Table I."""
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, ClassVar
+
+from facilitator.activity import Activity, StateLabel, TableRow
+from facilitator.models import Command, Observation, Repertoire
+from facilitator_trivia import __version__, instructed
+from facilitator_trivia.behaviors import REPERTOIRE
+from facilitator_trivia.extractor import TriviaExtractor
+from facilitator_trivia.questions import Question
+from facilitator_trivia.simulator import TriviaSimulator
+from facilitator_trivia.world import TriviaObservation
+
+if TYPE_CHECKING:
+    from facilitator_trivia.perception import TriviaPerception
+
+
+class TriviaActivity(Activity):
+    """Team trivia as Tangy hosts it: questions A–D, hints on request, score and fun facts.
+
+    ``bank`` fixes the questions; by default each simulator reads the bank the environment
+    names (``FACILITATOR_TRIVIA_QUESTIONS``) or the shipped one, when its game starts.
+    """
+
+    name: ClassVar[str] = "trivia"
+    title: ClassVar[str] = "Trivia"
+    summary: ClassVar[str] = (
+        "The robot hosts a team quiz: it asks multiple-choice questions, gives hints to teams "
+        "that press their button, reveals the answers, keeps the score and tells fun facts."
+    )
+    observation_type: ClassVar[type[TriviaObservation]] = TriviaObservation
+    default_players: ClassVar[int] = 4
+
+    def __init__(self, bank: Sequence[Question] | None = None) -> None:
+        """Trivia asking from ``bank``, or from the environment's bank when None."""
+        self._bank = tuple(bank) if bank is not None else None
+
+    @property
+    def version(self) -> str:
+        """The facilitator-trivia distribution version."""
+        return __version__
+
+    def repertoire(self) -> Repertoire:
+        """Trivia's fifteen behaviors."""
+        return REPERTOIRE
+
+    def simulator(self) -> TriviaSimulator:
+        """A fresh Trivia simulator."""
+        return TriviaSimulator(self._bank)
+
+    def extractor(self) -> TriviaExtractor:
+        """Trivia's state extractor."""
+        return TriviaExtractor()
+
+    def instructed(self, observation: Observation) -> Command:
+        """Trivia's Table I expected behavior for ``observation``."""
+        assert isinstance(observation, TriviaObservation)
+        return instructed.instructed(observation)
+
+    def label(self, observation: Observation) -> StateLabel:
+        """Trivia's Table I situation for ``observation``."""
+        assert isinstance(observation, TriviaObservation)
+        return instructed.situation_label(observation)
+
+    def table_rows(self) -> tuple[TableRow, ...]:
+        """Trivia's Table I rows, in the order a round meets them."""
+        return instructed.TABLE_ROWS
+
+    def perception(self) -> "TriviaPerception":
+        """Printable answer cards, the answer-card reader and the IR help-request detector."""
+        from facilitator_trivia.perception import TriviaPerception
+
+        return TriviaPerception()
