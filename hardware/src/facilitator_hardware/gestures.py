@@ -118,6 +118,7 @@ class GesturePlayer:
         check_gesture(gesture)
         start = self._clock()
         previous = 0.0
+        done_by = start
         for frame in gesture.keyframes:
             if self._wait_until(start + previous, stop_event):
                 return self._stopped()
@@ -125,8 +126,11 @@ class GesturePlayer:
             # every later keyframe late too.
             arrive_in = max(0.0, start + frame.t - self._clock())
             self.driver.move_to(dict(frame.joints), arrive_in)
+            # The driver counts from its own reading of the clock, a moment later than ours:
+            # the move is surely over by this reading plus its time.
+            done_by = max(done_by, self._clock() + arrive_in)
             previous = frame.t
-        if self._wait_until(start + previous, stop_event):
+        if self._wait_until(max(start + previous, done_by), stop_event):
             return self._stopped()
         return True
 
