@@ -36,6 +36,21 @@ class Gesture(FrozenModel):
             raise ValueError(f"keyframe times must not go backwards, got {times}")
         return keyframes
 
+    @classmethod
+    def through(
+        cls, name: str, *poses: dict[str, float], rest: dict[str, float], step: float = 0.6
+    ) -> "Gesture":
+        """A gesture that starts and ends at ``rest`` and passes through ``poses`` evenly in
+        time, one every ``step`` seconds; joints a pose leaves out stay at rest."""
+        frames = [rest, *poses, rest]
+        return cls(
+            name=name,
+            keyframes=tuple(
+                Keyframe(t=round(i * step, 2), joints={**rest, **pose})
+                for i, pose in enumerate(frames)
+            ),
+        )
+
 
 class Display(FrozenModel):
     """What the robot's chest screen shows during a behavior: a caption and an optional image."""

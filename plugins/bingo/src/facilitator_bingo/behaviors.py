@@ -5,7 +5,7 @@ with the player after the phrase: "go to Mary", "go to player three"), what the 
 a gesture as joint keyframes in radians, and what its chest screen shows.
 """
 
-from facilitator.models import Behavior, Display, Gesture, Keyframe, Repertoire
+from facilitator.models import Behavior, Display, Gesture, Repertoire
 
 GREETING = "greeting"
 JOKE = "joke"
@@ -25,16 +25,9 @@ HELP_BEHAVIORS = (CELEBRATE, REMOVE_MARKERS, MARK_NUMBERS, ENCOURAGE, MOVE_CARD_
 _REST = {"head_tilt": 0.0, "head_pan": 0.0, "r_shoulder": 0.0, "l_shoulder": 0.0}
 
 
-def _gesture(name: str, *poses: dict[str, float], step: float = 0.6) -> Gesture:
+def _gesture(name: str, *poses: dict[str, float]) -> Gesture:
     """A gesture that starts and ends at rest and passes through ``poses`` evenly in time."""
-    frames = [_REST, *poses, _REST]
-    return Gesture(
-        name=name,
-        keyframes=tuple(
-            Keyframe(t=round(i * step, 2), joints={**_REST, **pose})
-            for i, pose in enumerate(frames)
-        ),
-    )
+    return Gesture.through(name, *poses, rest=_REST)
 
 
 REPERTOIRE = Repertoire(

@@ -9,7 +9,7 @@ what the robot says (a template the simulator fills in: ``{question}``, ``{optio
 screen shows.
 """
 
-from facilitator.models import Behavior, Display, Gesture, Keyframe, Repertoire
+from facilitator.models import Behavior, Display, Gesture, Repertoire
 
 GREETING = "greeting"
 EXPLAIN_RULES = "explain_rules"
@@ -30,16 +30,9 @@ CLOSE_GAME = "close_game"
 _REST = {"head_tilt": 0.0, "head_pan": 0.0, "r_shoulder": 0.0, "l_shoulder": 0.0}
 
 
-def _gesture(name: str, *poses: dict[str, float], step: float = 0.6) -> Gesture:
+def _gesture(name: str, *poses: dict[str, float]) -> Gesture:
     """A gesture that starts and ends at rest and passes through ``poses`` evenly in time."""
-    frames = [_REST, *poses, _REST]
-    return Gesture(
-        name=name,
-        keyframes=tuple(
-            Keyframe(t=round(i * step, 2), joints={**_REST, **pose})
-            for i, pose in enumerate(frames)
-        ),
-    )
+    return Gesture.through(name, *poses, rest=_REST)
 
 
 _WAVE = ({"r_shoulder": 2.4, "r_elbow": 0.5}, {"r_shoulder": 2.4, "r_elbow": -0.5})

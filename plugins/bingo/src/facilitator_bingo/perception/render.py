@@ -34,16 +34,19 @@ def card_size(cell_pixels: int) -> int:
     return round(layout.EXTENT * cell_pixels)
 
 
-def _put_centred(
+def put_centred(
     image: np.ndarray,
     text: str,
     centre: tuple[float, float],
     height: float,
     colour: tuple[int, int, int],
     weight: float,
+    *,
+    reference: str = "8",
 ) -> None:
-    """Draw ``text`` with its box centred on ``centre`` and capital letters ``height`` tall."""
-    (_, base_height), _ = cv2.getTextSize("8", FONT, 1.0, 1)
+    """Draw ``text`` with its box centred on ``centre``, ``reference`` ``height`` tall (a
+    digit for numbers, a capital for letters)."""
+    (_, base_height), _ = cv2.getTextSize(reference, FONT, 1.0, 1)
     scale = height / base_height
     thickness = max(1, round(weight))
     (width, text_height), _ = cv2.getTextSize(text, FONT, scale, thickness)
@@ -72,7 +75,7 @@ def render_card(
     # Header band with the column letters.
     _rectangle(image, at(0), at(layout.HEADER_TOP), at(SIZE), at(-layout.LINE), HEADER)
     for column, letter in enumerate(LETTERS):
-        _put_centred(
+        put_centred(
             image, letter, (at(column + 0.5), at(layout.HEADER_TOP / 2)), 0.55 * px, PAPER, 0.1 * px
         )
 
@@ -85,7 +88,7 @@ def render_card(
     for row in range(SIZE):
         for column in range(SIZE):
             number = card.rows[row][column]
-            _put_centred(
+            put_centred(
                 image, str(number), (at(column + 0.5), at(row + 0.5)), 0.4 * px, INK, 0.075 * px
             )
 
@@ -101,7 +104,7 @@ def render_card(
 
     if text:
         label = f"{card.card_id}   session {seed}"
-        _put_centred(
+        put_centred(
             image,
             label,
             (at(SIZE / 2), at((SIZE + layout.FOOTER_BOTTOM) / 2 + 0.05)),

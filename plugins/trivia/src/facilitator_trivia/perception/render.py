@@ -10,6 +10,7 @@ from typing import Final
 import cv2
 import numpy as np
 
+from facilitator_bingo.perception.render import put_centred
 from facilitator_trivia.perception import layout
 
 DPI: Final = 300
@@ -17,7 +18,6 @@ DPI: Final = 300
 PAPER: Final = (255, 255, 255)
 INK: Final = (30, 30, 30)
 FOOTER_INK: Final = (110, 110, 110)
-FONT: Final = cv2.FONT_HERSHEY_DUPLEX
 #: One deep colour per team (BGR), so players tell their cards apart at a glance: blue, red,
 #: green, purple, orange, teal.
 TEAM_COLOURS: Final = (
@@ -38,13 +38,8 @@ def _put_centred(
     colour: tuple[int, int, int],
     weight: float,
 ) -> None:
-    """Draw ``text`` with its box centred on ``centre`` and capital letters ``height`` tall."""
-    (_, base_height), _ = cv2.getTextSize("A", FONT, 1.0, 1)
-    scale = height / base_height
-    thickness = max(1, round(weight))
-    (width, text_height), _ = cv2.getTextSize(text, FONT, scale, thickness)
-    origin = (round(centre[0] - width / 2), round(centre[1] + text_height / 2))
-    cv2.putText(image, text, origin, FONT, scale, colour, thickness, cv2.LINE_AA)
+    """Draw ``text`` centred on ``centre``, its capital letters ``height`` tall."""
+    put_centred(image, text, centre, height, colour, weight, reference="A")
 
 
 def render_card(
