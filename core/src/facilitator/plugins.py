@@ -176,7 +176,8 @@ class PluginHost:
         )
 
     def activities(self) -> dict[str, Activity]:
-        """Installed activities by name, in the order plugins registered them."""
+        """Installed activities by name, in name order: the same whichever plugin was
+        installed first."""
         self._ensure_loaded()
         if self._activities is None:
             found: dict[str, Activity] = {}
@@ -198,7 +199,8 @@ class PluginHost:
                     raise
                 except Exception as exc:
                     failed.append(PluginFailure(impl.plugin_name, f"{type(exc).__name__}: {exc}"))
-            self._activities, self._activity_failures = found, failed
+            self._activities = dict(sorted(found.items()))
+            self._activity_failures = failed
         return dict(self._activities)
 
     def activity(self, name: str) -> Activity:

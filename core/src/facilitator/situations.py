@@ -20,13 +20,12 @@ from typing import Final, Generic, TypeVar
 
 from facilitator.activity import StateLabel, TableRow
 from facilitator.errors import FacilitatorError
-from facilitator.models import OCCLUDED, Command, Observation
+from facilitator.models import OCCLUDED, Command, Observation, ObsT
 
 #: The assistance-request column of Table I: a user asks for assistance, or nobody does.
 AR: Final = "AR"
 ANR: Final = "ANR"
 
-ObsT = TypeVar("ObsT", bound=Observation)
 # A rule written for any observation serves every activity's: targets are contravariant.
 ObsContra = TypeVar("ObsContra", bound=Observation, contravariant=True)
 

@@ -6,10 +6,7 @@ from facilitator.activity import Activity
 from facilitator.hookspecs import RegisterCommand, hookimpl
 
 
-# The host lists activities in pluggy's hook-implementation order, where a ``tryfirst``
-# implementation comes last: so the paper's Bingo stays the first activity listed (the
-# teaching app's picker opens on it) whichever plugin was installed first.
-@hookimpl(tryfirst=True)
+@hookimpl
 def facilitator_register_activities(register: Callable[[Activity], None]) -> None:
     """Supply the Trivia activity, asking from the bank the environment names.
 
