@@ -2,7 +2,7 @@
 
 Each behavior has the phrases staff may say for it — chosen to share no phrase with Bingo's
 and none with each other, so the recognizer never confuses two commands (a behavior aimed at
-a team is said with the team after the phrase: "give a hint roses", "praise team two") —
+a team is said with the team after the phrase: "give a hint roses", "praise player two") —
 what the robot says (a template the simulator fills in: ``{question}``, ``{options}``,
 ``{hint}``, ``{answer}``, ``{fact}``, ``{scores}``, ``{leader}``, ``{round}``, ``{rounds}``,
 ``{letter}`` and ``{target}``), a gesture as joint keyframes in radians, and what its chest
