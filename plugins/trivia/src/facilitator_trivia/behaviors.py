@@ -1,7 +1,7 @@
 """The robot's Trivia repertoire: fifteen primitive behaviors for a team quiz.
 
 Each behavior has the phrases staff may say for it — chosen to share no phrase with Bingo's
-and none with each other, so the recognizer never confuses two commands (a behavior aimed at
+and none with each other, so the recognizer can tell the commands apart (a behavior aimed at
 a team is said with the team after the phrase: "give a hint roses", "praise player two") —
 what the robot says (a template the simulator fills in: ``{question}``, ``{options}``,
 ``{hint}``, ``{answer}``, ``{fact}``, ``{scores}``, ``{leader}``, ``{round}``, ``{rounds}``,
