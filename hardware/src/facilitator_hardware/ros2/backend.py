@@ -115,7 +115,10 @@ def ros2_robot(settings: RobotSettings) -> RosRobot:
     if sim:
         isolate()
         folder = settings.folder or Path(tempfile.mkdtemp(prefix="facilitator-ros2-"))
-        folder.mkdir(parents=True, exist_ok=True)
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise FacilitatorError(f"{folder}: cannot create the folder ({exc.strerror})") from None
         arguments = [
             settings.activity.name, "--players", str(settings.players),
             "--speedup", f"{speedup:g}", "--fps", f"{options.number(given, 'fps', 15.0):g}",

@@ -10,6 +10,16 @@ from facilitator.jsonio import atomic_write_bytes, read_bytes
 from facilitator.perception import check_frame
 
 
+def make_folder(folder: Path) -> Path:
+    """``folder``, made with its parents if need be; one clear error if it cannot be."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise DataFileError(f"{folder}: cannot create the folder ({exc.strerror})") from None
+    return folder
+
+
 def write_bytes_atomic(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder, never half."""
     atomic_write_bytes(path, data)

@@ -52,7 +52,7 @@ class BingoPerception(Perception[BingoObservation]):
     def render_materials(self, folder: Path, *, seed: int, players: int) -> tuple[Path, ...]:
         """Write ``card-N.png``, ``card-N.json`` for each player and ``cards.pdf``."""
         from facilitator_bingo.perception import layout
-        from facilitator_bingo.perception.files import write_bytes_atomic, write_png
+        from facilitator_bingo.perception.files import make_folder, write_bytes_atomic, write_png
         from facilitator_bingo.perception.manifest import save_manifest
         from facilitator_bingo.perception.pdf import pages_pdf
         from facilitator_bingo.perception.render import DPI, card_manifest, render_card
@@ -63,11 +63,7 @@ class BingoPerception(Perception[BingoObservation]):
                 f"--players must be between 1 and {layout.MAX_CARDS} (the cards' fiducials "
                 f"number {layout.MAX_CARDS} cards a session), got {players}"
             )
-        folder = Path(folder)
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise DataFileError(f"{folder}: cannot create the folder ({exc.strerror})") from None
+        folder = make_folder(folder)
         written: list[Path] = []
         images = []
         for slot, card in enumerate(session_cards(seed, players)):

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from facilitator.errors import DataFileError, FacilitatorError
-from facilitator_bingo.perception.files import write_bytes_atomic, write_png
+from facilitator.errors import FacilitatorError
+from facilitator_bingo.perception.files import make_folder, write_bytes_atomic, write_png
 from facilitator_bingo.perception.pdf import pages_pdf
 from facilitator_trivia.perception import layout
 from facilitator_trivia.perception.manifest import (
@@ -82,11 +82,7 @@ def render_materials(folder: Path, *, seed: int, players: int, dpi: int = DPI) -
     if not 50 <= dpi <= 600:
         raise FacilitatorError(f"dpi must be between 50 and 600, got {dpi}")
     manifest = cards_manifest(seed=seed, teams=players, dpi=dpi)
-    folder = Path(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise DataFileError(f"{folder}: cannot create the folder ({exc.strerror})") from None
+    folder = make_folder(folder)
     written: list[Path] = []
     images: list[np.ndarray] = []
     for card in manifest.cards:
