@@ -13,13 +13,10 @@ with a ``Simulator[BingoObservation]`` and a ``StateExtractor[BingoObservation]`
 
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Sequence
-from typing import TYPE_CHECKING, ClassVar, Generic
+from typing import TYPE_CHECKING, Any, ClassVar, Generic
 
+from facilitator.errors import FacilitatorError
 from facilitator.features import StateExtractor
-
-if TYPE_CHECKING:
-    from facilitator.memory import RobotMemory
-    from facilitator.perception import Perception
 from facilitator.models import (
     Command,
     Event,
@@ -29,6 +26,11 @@ from facilitator.models import (
     Repertoire,
     WorldState,
 )
+
+if TYPE_CHECKING:
+    from facilitator.memory import RobotMemory
+    from facilitator.perception import Perception
+    from facilitator.situations import SituationTable
 
 
 class StepResult(Generic[ObsT]):
@@ -143,6 +145,9 @@ class Activity(ABC, Generic[ObsT]):
     observation_type: ClassVar[type[Observation]] = Observation
     #: The number of players the activity is designed for.
     default_players: ClassVar[int] = 4
+    #: The activity's Table I as data, from which :meth:`instructed`, :meth:`label` and
+    #: :meth:`table_rows` follow; an activity may override those three instead.
+    situations: ClassVar["SituationTable[Any] | None"] = None
 
     @property
     @abstractmethod
@@ -161,20 +166,30 @@ class Activity(ABC, Generic[ObsT]):
     def extractor(self) -> StateExtractor[ObsT]:
         """The state extractor whose features the learner splits on."""
 
-    @abstractmethod
     def instructed(self, observation: ObsT) -> Command:
         """What a person instructed in the activity would do here (the paper's Table I).
 
-        Decides only from what the robot can observe, so a policy can match it exactly.
+        Decides only from what the robot can observe, so a policy can match it exactly. By
+        default the first situation of :attr:`situations` that holds decides.
         """
+        return self._situations().instructed(observation)
 
-    @abstractmethod
     def label(self, observation: ObsT) -> StateLabel:
-        """The Table I situation of ``observation``."""
+        """The Table I situation of ``observation``; by default from :attr:`situations`."""
+        return self._situations().label(observation)
 
-    @abstractmethod
     def table_rows(self) -> tuple[TableRow, ...]:
-        """Every row of Table I, in the paper's order."""
+        """Every row of Table I, in the paper's order; by default from :attr:`situations`."""
+        return self._situations().table_rows()
+
+    def _situations(self) -> "SituationTable[ObsT]":
+        if self.situations is None:
+            raise FacilitatorError(
+                f"activity {self.name!r} has no situation table: set its 'situations' to a "
+                "facilitator.situations.SituationTable, or override instructed, label and "
+                "table_rows"
+            )
+        return self.situations
 
     def perception(self) -> "Perception[ObsT] | None":
         """The activity's perception hooks for real sensors (see :mod:`facilitator.perception`),

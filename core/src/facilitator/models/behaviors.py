@@ -5,7 +5,7 @@ behavior for each activity state. Behaviors carry the phrases staff may say to a
 so a speech grammar can be built from the repertoire of any installed activity.
 """
 
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
@@ -52,6 +52,10 @@ class Gesture(FrozenModel):
         )
 
 
+#: The gesture of a behavior that moves nothing.
+STILL = Gesture(name="still")
+
+
 class Display(FrozenModel):
     """What the robot's chest screen shows during a behavior: a caption and an optional image."""
 
@@ -65,16 +69,28 @@ class Behavior(FrozenModel):
     ``speech`` is a template: ``{target}`` is replaced by the target user's name and other
     ``{fields}`` by values the simulator supplies when the behavior is performed (for example
     the number being called).
+
+    Left out, ``title`` is the name in words (``sing_verse`` → "Sing verse"), the chest screen
+    shows the title, and the gesture is :data:`STILL`, so a first repertoire needs only names,
+    phrases and speech.
     """
 
     name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
     title: str
     phrases: tuple[str, ...] = Field(min_length=1)
     speech: str
-    gesture: Gesture
+    gesture: Gesture = STILL
     display: Display
     target: TargetKind = "none"
     description: str = ""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _default_title_and_display(cls, data: Any) -> Any:
+        if not isinstance(data, dict) or not isinstance(data.get("name"), str):
+            return data
+        title = data.get("title") or data["name"].replace("_", " ").capitalize()
+        return {"display": Display(text=title), **data, "title": title}
 
     @field_validator("phrases")
     @classmethod

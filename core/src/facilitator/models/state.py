@@ -6,7 +6,8 @@ produce the same observation type, so a policy learned in simulation runs on the
 Activities subclass :class:`WorldState` and :class:`Observation` to add their own fields.
 """
 
-from typing import Self, TypeVar
+from collections.abc import Callable
+from typing import Any, Self, TypeVar
 
 from pydantic import Field, model_validator
 
@@ -122,6 +123,45 @@ class Observation(FrozenModel):
         """The user the robot is beside, or None when it is at its home position."""
         at = self.robot.at_user
         return None if at is None else self.user(at)
+
+    @classmethod
+    def from_world(
+        cls,
+        world: WorldState,
+        *,
+        seen: Callable[[UserState], bool] | None = None,
+        **fields: Any,
+    ) -> Self:
+        """What the robot observes of ``world``, without copying field by field.
+
+        Every user becomes a :class:`UserObservation` with the world's activity state where
+        ``seen(user)`` holds and ``occluded`` elsewhere; by default a user is seen when their
+        ``visible`` is true. Every field this observation type shares by name with the world's
+        type is copied (``k``, ``robot``, ``done``, and an activity's own such as ``called``).
+        ``fields`` give the fields the world does not hold, or replace what the robot knows
+        differently from the truth::
+
+            BingoObservation.from_world(world, seen=lambda u: u.id == world.robot.at_user)
+        """
+        is_seen = seen or (lambda user: user.visible)
+        users = tuple(
+            UserObservation(
+                id=user.id,
+                name=user.name,
+                seat=user.seat,
+                location=user.location,
+                activity_state=user.activity_state if is_seen(user) else OCCLUDED,
+                assistance_request=user.assistance_request,
+                request_since=user.request_since,
+            )
+            for user in world.users
+        )
+        shared = {
+            name: getattr(world, name)
+            for name in cls.model_fields.keys() & type(world).model_fields.keys()
+            if name != "users"
+        }
+        return cls(**{**shared, "users": users, **fields})
 
 
 #: The observation type an activity's simulator, extractor, memory and perception share, as

@@ -2,8 +2,9 @@
 
 from typing import TYPE_CHECKING, ClassVar
 
-from facilitator.activity import Activity, StateLabel, TableRow
-from facilitator.models import Command, Repertoire
+from facilitator.activity import Activity
+from facilitator.models import Repertoire
+from facilitator.situations import SituationTable
 from facilitator_bingo import __version__, instructed
 from facilitator_bingo.behaviors import REPERTOIRE
 from facilitator_bingo.extractor import BingoExtractor
@@ -26,6 +27,8 @@ class BingoActivity(Activity[BingoObservation]):
     )
     observation_type: ClassVar[type[BingoObservation]] = BingoObservation
     default_players: ClassVar[int] = 4
+    #: Table I, from which the instructed rules, situation labels and rows follow.
+    situations: ClassVar[SituationTable[BingoObservation]] = instructed.TABLE
 
     @property
     def version(self) -> str:
@@ -43,18 +46,6 @@ class BingoActivity(Activity[BingoObservation]):
     def extractor(self) -> BingoExtractor:
         """Bingo's state extractor."""
         return BingoExtractor()
-
-    def instructed(self, observation: BingoObservation) -> Command:
-        """Table I's expected behavior for ``observation``."""
-        return instructed.instructed(observation)
-
-    def label(self, observation: BingoObservation) -> StateLabel:
-        """Table I's situation for ``observation``."""
-        return instructed.label(observation)
-
-    def table_rows(self) -> tuple[TableRow, ...]:
-        """Table I's eleven rows."""
-        return instructed.TABLE_ROWS
 
     def perception(self) -> "BingoPerception":
         """Printable cards, the card reader and the IR help-request detector."""

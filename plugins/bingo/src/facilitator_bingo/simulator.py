@@ -19,12 +19,10 @@ import numpy as np
 from facilitator import simulation
 from facilitator.errors import FacilitatorError
 from facilitator.models import (
-    OCCLUDED,
     Command,
     Event,
     Point,
     RobotState,
-    UserObservation,
     UserState,
 )
 from facilitator_bingo import behaviors as b
@@ -292,34 +290,13 @@ class BingoSimulator(simulation.BaseSimulator[Player, BingoObservation]):
 
     def observe(self) -> BingoObservation:
         """What the robot perceives: every button, and the card of the player it is helping."""
-        users = tuple(
-            UserObservation(
-                id=p.id,
-                name=p.name,
-                seat=p.seat,
-                location=seat_location(p.seat, len(self._players)),
-                activity_state=self._seen_state(p),
-                assistance_request=p.request_since is not None,
-                request_since=p.request_since,
-            )
-            for p in self._players
-        )
-        return BingoObservation(
-            k=self.k,
-            robot=self._robot,
-            users=users,
-            done=self.done,
-            called=tuple(self._called),
-            greeted=self._greeted,
-            calls_since_joke=self._since_joke,
-            winner=self._winner,
-        )
+        world = self.world
+        return BingoObservation.from_world(world, seen=lambda user: _helping(world, user))
 
-    def _seen_state(self, player: Player) -> str:
-        helping = self._robot.at_user == player.id and player.request_since is not None
-        if not (helping and player.visible):
-            return OCCLUDED
-        return rules.card_state(self._cards[player.seat], player.marked, self._called)
+
+def _helping(world: BingoWorld, user: UserState) -> bool:
+    """The robot sees a card only beside a player who asked for help and shows it."""
+    return world.robot.at_user == user.id and user.assistance_request and user.visible
 
 
 #: A coverage game lasts at least this many calls, so that jokes come round more than once.

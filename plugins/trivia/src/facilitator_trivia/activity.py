@@ -3,8 +3,9 @@
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, ClassVar
 
-from facilitator.activity import Activity, StateLabel, TableRow
-from facilitator.models import Command, Observation, Repertoire
+from facilitator.activity import Activity
+from facilitator.models import Repertoire
+from facilitator.situations import SituationTable
 from facilitator_trivia import __version__, instructed
 from facilitator_trivia.behaviors import REPERTOIRE
 from facilitator_trivia.extractor import TriviaExtractor
@@ -16,7 +17,7 @@ if TYPE_CHECKING:
     from facilitator_trivia.perception import TriviaPerception
 
 
-class TriviaActivity(Activity):
+class TriviaActivity(Activity[TriviaObservation]):
     """Team trivia as Tangy hosts it: questions A–D, hints on request, score and fun facts.
 
     ``bank`` fixes the questions; by default each simulator reads the bank the environment
@@ -31,6 +32,8 @@ class TriviaActivity(Activity):
     )
     observation_type: ClassVar[type[TriviaObservation]] = TriviaObservation
     default_players: ClassVar[int] = 4
+    #: Table I, from which the instructed rules, situation labels and rows follow.
+    situations: ClassVar[SituationTable[TriviaObservation]] = instructed.TABLE
 
     def __init__(self, bank: Sequence[Question] | None = None) -> None:
         """Trivia asking from ``bank``, or from the environment's bank when None."""
@@ -52,20 +55,6 @@ class TriviaActivity(Activity):
     def extractor(self) -> TriviaExtractor:
         """Trivia's state extractor."""
         return TriviaExtractor()
-
-    def instructed(self, observation: Observation) -> Command:
-        """Trivia's Table I expected behavior for ``observation``."""
-        assert isinstance(observation, TriviaObservation)
-        return instructed.instructed(observation)
-
-    def label(self, observation: Observation) -> StateLabel:
-        """Trivia's Table I situation for ``observation``."""
-        assert isinstance(observation, TriviaObservation)
-        return instructed.situation_label(observation)
-
-    def table_rows(self) -> tuple[TableRow, ...]:
-        """Trivia's Table I rows, in the order a round meets them."""
-        return instructed.TABLE_ROWS
 
     def perception(self) -> "TriviaPerception":
         """Printable answer cards, the answer-card reader and the IR help-request detector."""

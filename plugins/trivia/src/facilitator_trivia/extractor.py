@@ -14,7 +14,7 @@ can pick the team to remind, ask for its card, praise or console.
 from collections.abc import Callable
 
 from facilitator.features import MISSING, FeatureSpec, StateExtractor, flag
-from facilitator.models import Observation, UserObservation
+from facilitator.models import UserObservation
 from facilitator_trivia import instructed as rules_of
 from facilitator_trivia.world import TEAM_STATES, TriviaObservation
 
@@ -43,7 +43,7 @@ def _is_next(
     return flag(first == team)
 
 
-class TriviaExtractor(StateExtractor):
+class TriviaExtractor(StateExtractor[TriviaObservation]):
     """Features of a Trivia observation, and of each team in it."""
 
     user_states = _STATES
@@ -98,17 +98,15 @@ class TriviaExtractor(StateExtractor):
             *super().user_features,
         )
 
-    def extract_user(self, observation: Observation, user: UserObservation) -> list[float]:
+    def extract_user(self, observation: TriviaObservation, user: UserObservation) -> list[float]:
         """Whether ``user`` is next in Trivia's four queues, then the core's user features."""
-        assert isinstance(observation, TriviaObservation)
         return [
             *(_is_next(observation, user.id, test) for test in _QUEUES.values()),
             *super().extract_user(observation, user),
         ]
 
-    def extract(self, observation: Observation) -> list[float]:
+    def extract(self, observation: TriviaObservation) -> list[float]:
         """Feature values of ``observation`` in the order of :attr:`features`."""
-        assert isinstance(observation, TriviaObservation)
         o = observation
         beside = o.beside
         others = any(u.assistance_request and u.id != o.robot.at_user for u in o.users)

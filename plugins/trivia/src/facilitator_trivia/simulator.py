@@ -27,7 +27,6 @@ from facilitator.models import (
     Event,
     Point,
     RobotState,
-    UserObservation,
     UserState,
 )
 from facilitator_trivia import behaviors as b
@@ -98,7 +97,7 @@ def game_questions(
     return picked
 
 
-class TriviaSimulator(simulation.BaseSimulator[Team]):
+class TriviaSimulator(simulation.BaseSimulator[Team, TriviaObservation]):
     """Simulates a team Trivia game; deterministic for a seed, whatever commands it is given."""
 
     repertoire = b.REPERTOIRE
@@ -389,7 +388,6 @@ class TriviaSimulator(simulation.BaseSimulator[Team]):
 
     def observe(self) -> TriviaObservation:
         """What the robot perceives: every team's card from the front, and every button."""
-        players = len(self._teams)
         question = self.question
         # A fun fact is told between rounds, so not after the last question.
         fact_due = (
@@ -399,35 +397,17 @@ class TriviaSimulator(simulation.BaseSimulator[Team]):
             and self._score_announced
             and not self._fact_told
         )
-        return TriviaObservation(
-            k=self.k,
-            robot=self._robot,
-            users=tuple(
-                UserObservation(
-                    id=t.id,
-                    name=t.name,
-                    seat=t.seat,
-                    location=seat_location(t.seat, players),
-                    activity_state=self._seen_state(t),
-                    assistance_request=t.request_since is not None,
-                    request_since=t.request_since,
-                )
-                for t in self._teams
-            ),
-            done=self.done,
-            greeted=self._greeted,
-            rules_explained=self._explained,
-            asked=self._asked,
+        # Every card is seen from the front: the world's team state is already what the reader
+        # reports (an unreadable card is occluded there), so every team counts as seen.
+        return TriviaObservation.from_world(
+            self.world,
+            seen=lambda _: True,
             rounds=len(self._questions),
             question=question.question if question else "",
             options=question.options if question else (),
-            question_open=self._open,
-            time_left=rules.ANSWER_TURNS - self._turn if self._open else 0,
             answers=tuple(t.card if t.readable else None for t in self._teams),
             reminded=tuple(t.id for t in self._teams if t.reminded),
-            correct=self._correct,
             feedback=tuple(self._feedback),
-            scores=tuple(self._scores),
             score_announced=self._score_announced,
             fact_pending=fact_due,
         )
