@@ -4,7 +4,8 @@
 in the game, refuses commands once the game has ended, counts steps and stops a game that runs
 past its step cap (a looping policy) with a ``timeout`` event, and says the behavior's speech
 template filled in. A subclass writes only how the world changes (:meth:`BaseSimulator.perform`),
-what fills its speech templates, and the usual ``reset``, ``world`` and ``observe``.
+what fills its speech templates, and the usual ``reset`` and ``world``; the observation is
+built from the world by name (:meth:`facilitator.models.Observation.from_world`).
 
 :func:`command_target` is the same check on its own, for code that performs commands without
 a simulator (a robot's memory of its own game).
@@ -12,14 +13,14 @@ a simulator (a robot's memory of its own game).
 
 from abc import abstractmethod
 from collections.abc import Callable, Sequence
-from typing import ClassVar, Generic, Protocol
+from typing import ClassVar, Generic, Protocol, cast
 
 # typing's own TypeVar takes a default only from Python 3.13; pydantic depends on this module.
 from typing_extensions import TypeVar
 
 from facilitator.activity import Simulator, StepResult
 from facilitator.errors import FacilitatorError
-from facilitator.models import Command, Event, Observation, Repertoire, WorldState
+from facilitator.models import Command, Event, Observation, Repertoire, UserState, WorldState
 
 #: The ``kind`` of the event that says a game was stopped at the step cap.
 TIMEOUT = "timeout"
@@ -69,15 +70,18 @@ def command_target(command: Command, repertoire: Repertoire, user_ids: Sequence[
 class BaseSimulator(Simulator[SimObsT], Generic[UserT, SimObsT]):
     """A simulator whose ``apply`` checks, counts, speaks and caps; subclasses say the rest.
 
-    A subclass gives :attr:`repertoire`, implements :meth:`users`, :meth:`perform`, ``reset``
-    (calling :meth:`start` first), ``world`` and ``observe``, and may override
-    :meth:`speech_fields` and :meth:`snapshot`. It reads :attr:`k` for the step count and
-    sets :attr:`done` when its game ends. It is generic over its users' type and its
-    observation type: ``class BingoSimulator(BaseSimulator[Player, BingoObservation])``.
+    A subclass gives :attr:`repertoire` and :attr:`observation_type`, implements
+    :meth:`users`, :meth:`perform`, ``reset`` (calling :meth:`start` first) and ``world``, and
+    may override :meth:`sees`, :meth:`observe`, :meth:`speech_fields` and :meth:`snapshot`. It
+    reads :attr:`k` for the step count and sets :attr:`done` when its game ends. It is generic
+    over its users' type and its observation type:
+    ``class BingoSimulator(BaseSimulator[Player, BingoObservation])``.
     """
 
     #: The behaviors commands are checked against.
     repertoire: ClassVar[Repertoire]
+    #: The observation type the default :meth:`observe` builds from :attr:`world`.
+    observation_type: ClassVar[type[Observation]] = Observation
     #: A game that has not ended after this many steps is stopped: a policy is looping.
     max_steps: ClassVar[int] = 1000
 
@@ -108,6 +112,23 @@ class BaseSimulator(Simulator[SimObsT], Generic[UserT, SimObsT]):
         By default only ``target``: the target user's name, or empty.
         """
         return {"target": target.name if target is not None else ""}
+
+    def sees(self, world: WorldState, user: UserState) -> bool:
+        """Whether the robot can see ``user``'s activity state in ``world``.
+
+        By default it sees every user whose ``visible`` is true; Bingo sees a card only beside
+        a player who asked for help.
+        """
+        return user.visible
+
+    def observe(self) -> SimObsT:
+        """What the robot perceives of :attr:`world`: :meth:`Observation.from_world` of
+        :attr:`observation_type`, each user's state hidden where :meth:`sees` says so."""
+        world = self.world
+        observation = self.observation_type.from_world(
+            world, seen=lambda user: self.sees(world, user)
+        )
+        return cast(SimObsT, observation)
 
     def snapshot(self) -> WorldState | Callable[[], WorldState]:
         """The world state after a step, or a function that builds it (see StepResult)."""

@@ -76,11 +76,12 @@ class Behavior(FrozenModel):
     """
 
     name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
-    title: str
+    # The empty defaults are filled in from the name before validation.
+    title: str = ""
     phrases: tuple[str, ...] = Field(min_length=1)
     speech: str
     gesture: Gesture = STILL
-    display: Display
+    display: Display = Display(text="")
     target: TargetKind = "none"
     description: str = ""
 

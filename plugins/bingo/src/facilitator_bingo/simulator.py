@@ -24,6 +24,7 @@ from facilitator.models import (
     Point,
     RobotState,
     UserState,
+    WorldState,
 )
 from facilitator_bingo import behaviors as b
 from facilitator_bingo import rules
@@ -64,6 +65,7 @@ class BingoSimulator(simulation.BaseSimulator[Player, BingoObservation]):
     """Simulates a Bingo game; deterministic for a seed, whatever commands it is given."""
 
     repertoire = b.REPERTOIRE
+    observation_type = BingoObservation
     max_steps = MAX_STEPS
 
     def __init__(self) -> None:
@@ -288,15 +290,9 @@ class BingoSimulator(simulation.BaseSimulator[Player, BingoObservation]):
 
         return build
 
-    def observe(self) -> BingoObservation:
-        """What the robot perceives: every button, and the card of the player it is helping."""
-        world = self.world
-        return BingoObservation.from_world(world, seen=lambda user: _helping(world, user))
-
-
-def _helping(world: BingoWorld, user: UserState) -> bool:
-    """The robot sees a card only beside a player who asked for help and shows it."""
-    return world.robot.at_user == user.id and user.assistance_request and user.visible
+    def sees(self, world: WorldState, user: UserState) -> bool:
+        """The robot sees a card only beside a player who asked for help and shows it."""
+        return world.robot.at_user == user.id and user.assistance_request and user.visible
 
 
 #: A coverage game lasts at least this many calls, so that jokes come round more than once.
