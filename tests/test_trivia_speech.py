@@ -77,19 +77,11 @@ BINGO_SAID = said_commands(BINGO, TEAMS)
 #: Known failures of the requirement, by (sentence, voice), kept visible rather than dropped:
 #: strict, so a fix (new phrases, a refitted confidence model) shows up as XPASS and the entry
 #: must go. The confidences are those of this module's fixed warm-up; the threshold is 0.75.
-#: A Trivia sentence the Trivia recognizer does not understand as its command:
-KNOWN_MISSES: dict[tuple[str, str], str] = {
-    ("announce the score", "en-us"): "Trivia's 'announce the score' (en-us@150) is heard "
-    "right but below the threshold (0.71); it is the least robust Trivia phrase, failing "
-    "in all three voices after a shorter warm-up",
-}
-#: A Bingo sentence the Trivia recognizer understands as a Trivia command:
-KNOWN_CONFUSIONS: dict[tuple[str, str], str] = {
-    ("call number", "en+m3"): "Bingo's 'call number' (en+m3@170) is taken for Trivia's "
-    "console_team: 'console tulips' (0.83)",
-    ("mark numbers daisies", "en+m3"): "Bingo's 'mark numbers daisies' (en+m3@170) is taken "
-    "for Trivia's greeting: 'welcome the teams' (0.89)",
-}
+#: A Trivia sentence the Trivia recognizer does not understand as its command (none today;
+#: "announce the score", "console" and "welcome the teams" were replaced after they failed):
+KNOWN_MISSES: dict[tuple[str, str], str] = {}
+#: A Bingo sentence the Trivia recognizer understands as a Trivia command (none today):
+KNOWN_CONFUSIONS: dict[tuple[str, str], str] = {}
 
 
 #: What each voice says before the case it speaks, as staff chat before a command: eight

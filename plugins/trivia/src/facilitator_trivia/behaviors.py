@@ -42,7 +42,7 @@ REPERTOIRE = Repertoire(
         Behavior(
             name=GREETING,
             title="Welcome the teams",
-            phrases=("welcome the teams", "hello teams"),
+            phrases=("greet everyone", "hello teams"),
             speech="Hello everyone, and welcome to Trivia! Today we play in teams.",
             gesture=_gesture("wave", *_WAVE),
             display=Display(text="Welcome to Trivia!", image="wave"),
@@ -137,7 +137,7 @@ REPERTOIRE = Repertoire(
         Behavior(
             name=CONSOLE_TEAM,
             title="Console a team",
-            phrases=("console", "better luck next time"),
+            phrases=("hard luck", "better luck next time"),
             speech="Never mind, {target}. That was a hard one — you'll get the next!",
             gesture=_gesture("nod", {"head_tilt": 0.25}, {"head_tilt": -0.1}),
             display=Display(text="Good try, {target}!", image="smile"),
@@ -147,7 +147,7 @@ REPERTOIRE = Repertoire(
         Behavior(
             name=ANNOUNCE_SCORE,
             title="Announce the score",
-            phrases=("announce the score", "read the scores"),
+            phrases=("tell the scores", "read the scores"),
             speech="After round {round}, the score is {scores}. {leader}!",
             gesture=_gesture("present", {"l_shoulder": 1.2}),
             display=Display(text="Score: {scores}", image="board"),
