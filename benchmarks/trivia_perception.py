@@ -73,8 +73,8 @@ def wrong_letters(frame, reading) -> tuple[int, int]:
     """
     teams = Counter(t.team for t in frame.cards)
     wrong = partial = 0
-    for card in reading.cards:
-        truth = frame.truth(card.card_id)
+    for card in reading.materials:
+        truth = frame.truth(card.material_id)
         if not card.readable:
             continue
         if truth is None or card.letter != truth.letter:
@@ -104,8 +104,8 @@ def bench(count: int, seed: int) -> tuple[bool, dict[str, str]]:
         kind = by_kind[frame.kind]
         shown_by_team = Counter(t.team for t in frame.cards)
         truths = {t.card_id: t for t in frame.cards}
-        for card in reading.cards:
-            truth = truths.get(card.card_id)
+        for card in reading.materials:
+            truth = truths.get(card.material_id)
             if not card.readable:
                 continue
             if truth is None or shown_by_team[truth.team] > 1 or card.letter != truth.letter:
@@ -114,7 +114,7 @@ def bench(count: int, seed: int) -> tuple[bool, dict[str, str]]:
             elif not truth.readable:
                 tally["read beyond truth"] += 1
         for truth in frame.cards:
-            got = reading.card(truth.card_id)
+            got = reading.material(truth.card_id)
             if truth.readable:
                 tally["readable"] += 1
                 kind["readable"] += 1
@@ -167,7 +167,7 @@ def bench(count: int, seed: int) -> tuple[bool, dict[str, str]]:
         stress["read"] += sum(
             bool(got and got.readable and got.letter == t.letter)
             for t in frame.cards
-            if t.readable and (got := reading.card(t.card_id)) is not None
+            if t.readable and (got := reading.material(t.card_id)) is not None
         )
         stress["cards"] += sum(t.readable for t in frame.cards)
     print(f"\nstress (every frame degraded twice over): letters not held up {stress['wrong']} "

@@ -12,8 +12,13 @@ Measures, with the real app driven through Textual's Pilot (and a real terminal 
   demonstration so far is checked on 20 simulated games (the paper's Scenario 3), until it is
   right on every step. Random games stand for the paper's randomly generated ones; coverage
   games show every situation in one game.
+- the same for a staff member whose own style differs from the instructed rules (a joke after
+  every 20 numbers, not 15): teaching stops when the policy does what *that* teacher does on
+  every step of the 20 simulated games, and the policy's agreement with the instructed rules
+  is printed beside it.
 
-Run: ``python benchmarks/tui.py [--seeds N] [--startups N]``. Figures go to standard output.
+Run: ``python benchmarks/tui.py [--seeds N] [--startups N] [--latency-games N]``. Figures go
+to standard output.
 """
 
 import argparse
@@ -29,16 +34,20 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from facilitator.demonstrators import ScriptedDemonstrator
 from facilitator.interaction import InteractionSystem
 from facilitator.learning import learn
 from facilitator.plugins import default_host
 from facilitator.recording import load_trajectories
 from facilitator.tui.app import TeachingApp
-from facilitator.tui.scripted import play_game
+from facilitator.tui.scripted import KeyCount, give
 from facilitator.tui.session import StartOptions
 from facilitator.tui.widgets.room import RoomView
+from facilitator_bingo import instructed
 
 EVALUATION_GAMES, EVALUATION_SEED, MAX_GAMES = 20, 1000, 8
+#: The other teacher's rhythm: a joke after every 20 numbers (the instructed rules say 15).
+OTHER_JOKE_EVERY = 20
 
 
 def percentile(values: list[float], share: float) -> float:
@@ -123,21 +132,48 @@ class Teaching:
     accepted: int = 0
     corrections: int = 0
     correct: bool = False
+    #: The last policy's share of steps on which it did what the instructed rules expect.
+    instructed: float = 0.0
 
 
-def fully_correct(bingo, data: Path) -> bool:
-    """A policy learned from every demonstration so far runs 20 games exactly as instructed."""
+def fully_correct(bingo, data: Path, teacher: ScriptedDemonstrator) -> tuple[bool, float]:
+    """Whether a policy learned from every demonstration so far does what ``teacher`` does on
+    every step of 20 simulated games; and its share of steps as the instructed rules expect."""
     trajectories = load_trajectories([data / "bingo"])
     policy = learn(trajectories, bingo)
-    tally = InteractionSystem(bingo, policy).simulate(
+    system = InteractionSystem(bingo, policy)
+    right = steps = 0
+    for record in system.iter_simulate(
         games=EVALUATION_GAMES, players=bingo.default_players, seed=EVALUATION_SEED
-    )
-    return tally.success_rate == 1.0
+    ):
+        steps += 1
+        right += teacher.right(record.observation) == record.command
+    return right == steps, system.tally.success_rate
 
 
-async def teach(seed: int, *, guided: bool, coverage: bool) -> Teaching:
-    """Games by a scripted staff member until the learned policy is fully correct."""
+async def play_as(pilot, teacher: ScriptedDemonstrator, *, accept: bool) -> KeyCount:
+    """Play the current game to its end by keys, as ``teacher`` decides; what it took."""
+    app = pilot.app
+    count = KeyCount()
+    while not app.session.demonstration.done:
+        if accept:  # wait for the policy learned after the last step
+            await app.workers.wait_for_complete()
+            await pilot.pause()
+        command = teacher.right(app.session.demonstration.observation)
+        proposal = getattr(app.screen, "proposal", None)
+        keys = await give(pilot, command, accept=accept)
+        count.commands += 1
+        count.keys += len(keys)
+        if proposal is not None:
+            count.accepted += proposal.command == command
+            count.corrections += proposal.command != command
+    return count
+
+
+async def teach(seed: int, *, guided: bool, coverage: bool, joke_every: int = 15) -> Teaching:
+    """Games by a scripted staff member until the learned policy does what they do."""
     bingo = default_host().activity("bingo")
+    teacher = ScriptedDemonstrator(bingo, rules=instructed.table(joke_every))
     result = Teaching()
     with tempfile.TemporaryDirectory(dir=".") as data:
         for game in range(MAX_GAMES):
@@ -148,28 +184,34 @@ async def teach(seed: int, *, guided: bool, coverage: bool) -> Teaching:
             )
             async with app.run_test(size=(80, 24)) as pilot:
                 await pilot.press("enter")
-                played = await play_game(pilot, accept=guided)
+                played = await play_as(pilot, teacher, accept=guided)
                 await pilot.press("y")  # save the game when the app offers it
             result.games += 1
             result.commands += played.commands
             result.keys += played.keys + 2  # and Enter to start, y to save
             result.accepted += played.accepted
             result.corrections += played.corrections
-            if fully_correct(bingo, Path(data)):
-                result.correct = True
+            result.correct, result.instructed = fully_correct(bingo, Path(data), teacher)
+            if result.correct:
                 break
     return result
 
 
-def report_teaching(name: str, runs: list[Teaching]) -> None:
+def report_teaching(name: str, runs: list[Teaching], guided: bool) -> None:
     def mean(field: str) -> float:
         return statistics.mean(getattr(r, field) for r in runs)
 
     correct = sum(r.correct for r in runs)
-    print(
-        f"{name:<34} {mean('games'):5.1f} {mean('commands'):8.1f} {mean('keys'):7.1f} "
+    proposals = (
         f"{mean('accepted'):8.1f} {mean('corrections'):11.1f}  "
-        f"max corrections {max(r.corrections for r in runs)}, correct {correct}/{len(runs)}"
+        f"max corrections {max(r.corrections for r in runs)}, "
+        if guided
+        else f"{'—':>8} {'—':>11}  "
+    )
+    print(
+        f"{name:<44} {mean('games'):5.1f} {mean('commands'):8.1f} {mean('keys'):7.1f} "
+        f"{proposals}as the teacher {correct}/{len(runs)}, "
+        f"instructed rules {mean('instructed'):.1%}"
     )
 
 
@@ -187,16 +229,24 @@ async def main(seeds: int, startups: int, latency_games: int) -> None:
         f"{startups} starts: median {statistics.median(times):.2f} s, "
         f"min {min(times):.2f} s, max {max(times):.2f} s"
     )
-    print(f"\n# staff inputs to a fully correct Bingo policy ({seeds} seeds, means)")
-    print(f"{'':<34} {'games':>5} {'commands':>8} {'keys':>7} {'accepted':>8} {'corrections':>11}")
-    for name, guided, coverage in (
-        ("random games, no guidance (paper)", False, False),
-        ("random games, guided", True, False),
-        ("coverage games, no guidance", False, True),
-        ("coverage games, guided", True, True),
+    print(f"\n# staff inputs to a policy that does what the teacher does ({seeds} seeds, means)")
+    print(f"{'':<44} {'games':>5} {'commands':>8} {'keys':>7} {'accepted':>8} {'corrections':>11}")
+    other = f"jokes every {OTHER_JOKE_EVERY}"
+    for name, guided, coverage, every in (
+        ("random games, no guidance (paper)", False, False, 15),
+        ("random games, guided", True, False, 15),
+        ("coverage games, no guidance", False, True, 15),
+        ("coverage games, guided", True, True, 15),
+        (f"{other}: random games, no guidance", False, False, OTHER_JOKE_EVERY),
+        (f"{other}: random games, guided", True, False, OTHER_JOKE_EVERY),
+        (f"{other}: coverage games, no guidance", False, True, OTHER_JOKE_EVERY),
+        (f"{other}: coverage games, guided", True, True, OTHER_JOKE_EVERY),
     ):
-        runs = [await teach(seed, guided=guided, coverage=coverage) for seed in range(seeds)]
-        report_teaching(name, runs)
+        runs = [
+            await teach(seed, guided=guided, coverage=coverage, joke_every=every)
+            for seed in range(seeds)
+        ]
+        report_teaching(name, runs, guided)
 
 
 if __name__ == "__main__":

@@ -185,7 +185,7 @@ if __name__ == "__main__":
     teacher = ScriptedDemonstrator(activity, name="me")
     game = demonstrate(activity, teacher, seed=0, players=3, coverage=True)
     policy = learn([game], activity)
-    print(policy.rules()[1])
+    print(policy.rules()[3])  # the rule for cheering up, aimed at a singer
     steps, rate, rows = facilitate(activity, policy, games=20, players=3)
     print(steps, "steps,", f"{rate:.0%} as instructed")
 

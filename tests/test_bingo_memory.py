@@ -12,7 +12,6 @@ from facilitator.errors import FacilitatorError
 from facilitator.memory import NavigationGoal, RobotMemory
 from facilitator.models import OCCLUDED, Command, Observation
 from facilitator.perception import AssistanceRequest, RequestReading, StateReading
-from facilitator.plugins import default_host
 from facilitator_bingo import behaviors as b
 from facilitator_bingo import rules
 from facilitator_bingo.memory import BingoMemory
@@ -24,20 +23,15 @@ from facilitator_bingo.world import BingoObservation, BingoWorld
 Decider = Callable[[BingoObservation], Command]
 
 
-@pytest.fixture(scope="module")
-def bingo():
-    return default_host().activity("bingo")
-
-
 def faultless_states(world: BingoWorld) -> StateReading:
     """What a perfect camera reads: every card in view as it is, every other one occluded."""
     cards = []
     for user, card, marked in zip(world.users, world.cards, world.marked, strict=True):
         state, numbers = (user.activity_state, marked) if user.visible else (OCCLUDED, None)
         cards.append(
-            BingoCardReading(card_id=card.card_id, user_activity_state=state, marked=numbers)
+            BingoCardReading(material_id=card.card_id, user_activity_state=state, marked=numbers)
         )
-    return StateReading(cards=tuple(cards))
+    return StateReading(materials=tuple(cards))
 
 
 def faultless_requests(world: BingoWorld) -> RequestReading:
@@ -169,9 +163,9 @@ def test_only_the_card_of_the_player_being_helped_counts(bingo) -> None:
     start = memory.start(seed=0, players=3)
     at_p2 = memory.perform(start, Command(behavior=b.NAVIGATE_TO_USER, target="p2")).observation
     every_card = StateReading(
-        cards=tuple(
+        materials=tuple(
             BingoCardReading(
-                card_id=f"card-{i}", user_activity_state=rules.CORRECTLY_MARKED, marked=()
+                material_id=f"card-{i}", user_activity_state=rules.CORRECTLY_MARKED, marked=()
             )
             for i in (1, 2, 3)
         )
@@ -195,9 +189,9 @@ def test_start_seats_the_players_as_the_simulator_does() -> None:
     assert memory.start(seed=4, players=3, names=names) == simulator.reset(
         seed=4, players=3, names=names
     )
-    many = memory.start(seed=4, players=14)
-    assert many == simulator.reset(seed=4, players=14)
-    assert [u.name for u in many.users][-2:] == ["Player 13", "Player 14"]
+    many = memory.start(seed=4, players=12)  # the most a game may have
+    assert many == simulator.reset(seed=4, players=12)
+    assert len({u.name for u in many.users}) == 12
     for players, given in ((0, None), (3, ["Iris"])):
         with pytest.raises(FacilitatorError) as robot:
             memory.start(seed=0, players=players, names=given)

@@ -9,7 +9,6 @@ import pytest
 from facilitator.errors import FacilitatorError
 from facilitator.models import OCCLUDED, Command, RobotState, WorldState
 from facilitator.perception import RoomRenderer, StateReader
-from facilitator.plugins import default_host
 from facilitator_bingo import behaviors as b
 from facilitator_bingo import rules
 from facilitator_bingo.memory import BingoMemory
@@ -21,11 +20,6 @@ from facilitator_bingo.world import BingoObservation, BingoWorld
 
 #: How many more looks the robot may take at a card in view that it could not read.
 RETRIES = 3
-
-
-@pytest.fixture(scope="module")
-def bingo():
-    return default_host().activity("bingo")
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +70,7 @@ def test_beside_a_player_the_camera_sees_their_card_as_it_is(game: BingoWorld) -
         assert truth.state == user.activity_state and truth.readable
         assert photo.kind in IN_VIEW_KINDS and photo.called == world.called
         kinds[photo.kind] += 1
-        reading = reader.read(photo.image, called=world.called).card(card.card_id)
+        reading = reader.read(photo.image, called=world.called).material(card.card_id)
         assert reading is not None and reading.user_activity_state == user.activity_state
         assert reading.marked == marked
     assert len(kinds) > 3  # photographed in many ways
@@ -90,7 +84,7 @@ def test_a_card_held_out_of_view_is_not_readable(game: BingoWorld) -> None:
         photo = room.photo(world, rng)
         assert photo is not None and photo.kind in OUT_OF_VIEW_KINDS
         assert not photo.cards[0].readable and photo.cards[0].expected == OCCLUDED
-        reading = reader.read(room.camera(world, rng), called=world.called).card("card-3")
+        reading = reader.read(room.camera(world, rng), called=world.called).material("card-3")
         assert reading is None or not reading.readable
 
 
@@ -99,7 +93,7 @@ def test_away_from_the_players_the_camera_sees_no_card(game: BingoWorld) -> None
     assert room.photo(game, np.random.default_rng(2)) is None
     frame = room.camera(game, np.random.default_rng(2))
     assert frame.shape == (720, 1280, 3) and frame.dtype == np.uint8
-    assert reader.read(frame, called=game.called).cards == ()
+    assert reader.read(frame, called=game.called).materials == ()
 
 
 @pytest.mark.parametrize("players", [1, 4, 6])
@@ -123,7 +117,9 @@ def test_the_ir_camera_shows_every_request_at_its_seat(players: int) -> None:
         assert detector.detect(frame).seats == asking
 
 
-def test_the_memory_reads_cards_against_the_numbers_it_called(game: BingoWorld) -> None:
+def test_the_reader_judges_cards_against_the_numbers_the_observation_called(
+    game: BingoWorld,
+) -> None:
     perception, memory = BingoPerception(), BingoMemory()
     card = game.cards[0]
     wrong = min(card.numbers - set(game.called))
@@ -134,9 +130,9 @@ def test_the_memory_reads_cards_against_the_numbers_it_called(game: BingoWorld) 
     reader = perception.state_reader(seed=5)
     before = observation.model_copy(update={"called": game.called})
     after = observation.model_copy(update={"called": (*game.called, wrong)})
-    read = memory.read_states(reader, photo.image, before).card(card.card_id)
+    read = reader.read(photo.image, before).material(card.card_id)
     assert read is not None and read.user_activity_state == rules.INCORRECTLY_MARKED
-    read = memory.read_states(reader, photo.image, after).card(card.card_id)
+    read = reader.read(photo.image, after).material(card.card_id)
     assert read is not None and read.user_activity_state != rules.INCORRECTLY_MARKED
     assert read.user_activity_state == rules.card_state(card, marked, after.called)
 
@@ -187,7 +183,7 @@ def play_through_frames(bingo, *, seed: int, players: int, coverage: bool) -> Co
         expected = result.observation
         mine = performance.observation
         for _ in range(1 + RETRIES):
-            states = memory.read_states(reader, room.camera(result.world, rng), mine)
+            states = reader.read(room.camera(result.world, rng), mine)
             requests = detector.detect(room.ir(result.world, rng))
             observed = memory.sense(mine, perception, states=states, requests=requests)
             if observed == expected:

@@ -7,14 +7,8 @@ import pytest
 from facilitator.demonstrators import ScriptedDemonstrator, demonstrate
 from facilitator.errors import FacilitatorError
 from facilitator.models import OCCLUDED, Command
-from facilitator.plugins import default_host
 from facilitator_bingo import behaviors as b
 from facilitator_bingo.world import BingoObservation, BingoWorld
-
-
-@pytest.fixture(scope="module")
-def bingo():
-    return default_host().activity("bingo")
 
 
 def play(activity, seed: int, players: int = 4, coverage: bool = False):
@@ -133,3 +127,21 @@ def test_speech_fills_in_the_number_and_the_player(bingo) -> None:
     assert speech and str(called) in speech[0]
     result = simulator.apply(Command(behavior=b.NAVIGATE_TO_USER, target="p2"))
     assert "John" in result.events[0].text
+
+
+def test_the_fast_observation_is_the_one_the_world_gives(bingo) -> None:
+    """Bingo builds its observation from its players for speed; it must equal what the core's
+    ``from_world`` makes of the world with the simulator's ``sees``, at every step."""
+    from facilitator_bingo.world import BingoObservation
+
+    simulator = bingo.simulator()
+    for seed, coverage in ((0, False), (1, True), (2, False)):
+        observation = simulator.reset(seed=seed, players=4, coverage=coverage)
+        steps = 0
+        while not observation.done:
+            world = simulator.world
+            slow = BingoObservation.from_world(world, seen=lambda u: simulator.sees(world, u))
+            assert observation == slow, f"seed {seed}, step {observation.k}"
+            observation = simulator.apply(bingo.instructed(observation)).observation
+            steps += 1
+        assert steps > 30

@@ -374,7 +374,7 @@ BROKEN = {
     ),
     "fixed players": (
         {"simulator_class": FixedPlayersSimulator},
-        ["asked for 1 player", "asked for 8 players"],
+        ["asked for 1 player", "asked for 12 players"],
     ),
     "base observation": (
         {"simulator_class": BaseObservationSimulator},
@@ -453,12 +453,19 @@ def test_a_single_game_still_compares_two_seeds() -> None:
         check_activity(variant(simulator_class=SeedBlindSimulator), games=1, max_steps=200)
 
 
+def test_the_sing_along_of_the_plugin_guide_passes(singalong) -> None:
+    check_activity(singalong)
+
+
 def test_every_installed_activity_passes(installed_activity) -> None:
     """Through the ``installed_activity`` fixture facilitator gives pytest."""
     check_activity(installed_activity)
 
 
-def test_installed_plugins_load_and_supply_an_activity() -> None:
-    host = default_host()
-    assert host.failures == ()
-    assert host.activities(), "no activity plugin is installed"
+def test_installed_plugins_load_without_failures() -> None:
+    assert default_host().failures == ()
+
+
+@pytest.mark.activity("bingo", "trivia")
+def test_the_first_party_plugins_supply_their_activities() -> None:
+    assert {"bingo", "trivia"} <= set(default_host().activities())

@@ -1,17 +1,32 @@
-"""The command line as a user runs it: real subprocesses, exit codes, one-line errors."""
+"""The command line as a user runs it: real subprocesses, exit codes, one-line errors.
+
+The commands run on the sing-along of the plugin guide, installed as a third party's
+distribution beside whatever else is installed, so they need no activity plugin.
+"""
 
 import json
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 
 CLI = [sys.executable, "-m", "facilitator.cli.main"]
 
+Run = Callable[..., subprocess.CompletedProcess[str]]
 
-def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([*CLI, *args], capture_output=True, text=True, cwd=cwd, timeout=300)
+
+@pytest.fixture(scope="module")
+def run(singalong_env: dict[str, str]) -> Run:
+    """``run(*args)``: ``facilitator ARGS`` in a new process that finds the sing-along."""
+
+    def facilitator(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run(
+            [*CLI, *args], env=singalong_env, capture_output=True, text=True, timeout=300
+        )
+
+    return facilitator
 
 
 def fails_cleanly(result: subprocess.CompletedProcess[str], *needles: str) -> None:
@@ -24,13 +39,11 @@ def fails_cleanly(result: subprocess.CompletedProcess[str], *needles: str) -> No
 
 
 @pytest.fixture(scope="module")
-def recorded(tmp_path_factory) -> tuple[Path, Path]:
+def recorded(run: Run, tmp_path_factory) -> tuple[Path, Path]:
     folder = tmp_path_factory.mktemp("cli")
     demo = folder / "coverage.jsonl"
-    assert (
-        run("demo", "bingo", "--scripted", "--coverage", "--seed", "2", "-o", str(demo)).returncode
-        == 0
-    )
+    made = run("demo", "singalong", "--scripted", "--coverage", "--seed", "2", "-o", str(demo))
+    assert made.returncode == 0, made.stderr
     policy = folder / "policy.json"
     result = run("learn", str(demo), "-o", str(policy))
     assert result.returncode == 0, result.stderr
@@ -52,23 +65,26 @@ def test_help_does_not_load_heavy_libraries() -> None:
     assert "experiment" in out.stdout and "facilitate" in out.stdout
 
 
-def test_activities_and_behaviors_list_what_is_installed() -> None:
+def test_activities_and_behaviors_list_what_is_installed(run: Run, singalong) -> None:
     listed = json.loads(run("activities", "--json").stdout)
-    assert {"name": "bingo", "title": "Bingo"}.items() <= listed[0].items()
-    behaviors = json.loads(run("behaviors", "bingo", "--json").stdout)
-    assert len(behaviors) == 11
-    navigate = next(b for b in behaviors if b["name"] == "navigate_to_user")
-    assert navigate["target"] == "user" and "go to" in navigate["phrases"]
-    assert "Call Bingo number" in run("behaviors", "bingo").stdout
+    names = [activity["name"] for activity in listed]
+    assert "singalong" in names and names == sorted(names)
+    mine = listed[names.index("singalong")]
+    assert {"title": "Sing-along", "version": "0.1.0"}.items() <= mine.items()
+    behaviors = json.loads(run("behaviors", "singalong", "--json").stdout)
+    assert [b["name"] for b in behaviors] == [b.name for b in singalong.repertoire().behaviors]
+    go_to = next(b for b in behaviors if b["name"] == "go_to")
+    assert go_to["target"] == "user" and "go to" in go_to["phrases"]
+    assert '"cheer up …player"' in run("behaviors", "singalong").stdout
 
 
-def test_scenario_3_json_has_the_rows_of_table_one(tmp_path: Path) -> None:
+def test_scenario_3_json_has_the_rows_of_table_one(run: Run, singalong, tmp_path: Path) -> None:
     out = tmp_path / "s3.json"
-    result = run("experiment", "bingo", "--scenario", "3", "--games", "5", "--json", str(out))
+    result = run("experiment", "singalong", "--scenario", "3", "--games", "5", "--json", str(out))
     assert result.returncode == 0, result.stderr
     assert "Table I" in result.stdout
     rows = json.loads(out.read_text())["rows"]
-    assert len(rows) == 11
+    assert len(rows) == len(singalong.table_rows()) == 6
     keys = {
         "activity_state",
         "assistance_request",
@@ -81,14 +97,14 @@ def test_scenario_3_json_has_the_rows_of_table_one(tmp_path: Path) -> None:
     assert all(row["success_rate"] == 1.0 for row in rows)
 
 
-def test_demo_learn_rules_facilitate(recorded, tmp_path: Path) -> None:
+def test_demo_learn_rules_facilitate(run: Run, recorded, tmp_path: Path) -> None:
     _, policy = recorded
     rules = run("rules", str(policy))
-    assert rules.returncode == 0 and "Rule 1:" in rules.stdout and "Celebrate" in rules.stdout
+    assert rules.returncode == 0 and "Rule 1:" in rules.stdout and "Cheer up" in rules.stdout
     out = tmp_path / "rows.json"
     result = run(
         "facilitate",
-        "bingo",
+        "singalong",
         "--policy",
         str(policy),
         "--games",
@@ -100,13 +116,13 @@ def test_demo_learn_rules_facilitate(recorded, tmp_path: Path) -> None:
     )
     assert result.returncode == 0, result.stderr
     data = json.loads(out.read_text())
-    assert data["players"] == 6 and data["success_rate"] == 1.0 and len(data["rows"]) == 11
+    assert data["players"] == 6 and data["success_rate"] == 1.0 and len(data["rows"]) == 6
 
 
-def test_bad_input_gets_one_line_and_exit_2(recorded, tmp_path: Path) -> None:
+def test_bad_input_gets_one_line_and_exit_2(run: Run, recorded, tmp_path: Path) -> None:
     demo, policy = recorded
-    fails_cleanly(run("behaviors", "chess"), "unknown activity 'chess'", "bingo")
-    fails_cleanly(run("experiment", "bingo", "--scenario", "3", "--players", "0"), "--players")
+    fails_cleanly(run("behaviors", "chess"), "unknown activity 'chess'", "singalong")
+    fails_cleanly(run("experiment", "singalong", "--scenario", "3", "--players", "0"), "--players")
     fails_cleanly(
         run("learn", str(tmp_path / "none.jsonl"), "-o", str(tmp_path / "p.json")), "none.jsonl"
     )
@@ -126,16 +142,16 @@ def test_bad_input_gets_one_line_and_exit_2(recorded, tmp_path: Path) -> None:
     raw = json.loads(policy.read_text())
     raw["schema_digest"] = "ffffffffffffffff"
     other.write_text(json.dumps(raw))
-    fails_cleanly(run("facilitate", "bingo", "--policy", str(other)), "other.json", "schema")
-    raw["activity"] = "trivia"
+    fails_cleanly(run("facilitate", "singalong", "--policy", str(other)), "other.json", "schema")
+    raw["activity"] = "chess"
     other.write_text(json.dumps(raw))
-    fails_cleanly(run("facilitate", "bingo", "--policy", str(other)), "for activity 'trivia'")
-    fails_cleanly(run("demo", "bingo", "-o", str(tmp_path / "x.jsonl")), "facilitator teach")
-    fails_cleanly(run("demo", "bingo", "--scripted", "-o", str(demo)), "already exists")
+    fails_cleanly(run("facilitate", "singalong", "--policy", str(other)), "for activity 'chess'")
+    fails_cleanly(run("demo", "singalong", "-o", str(tmp_path / "x.jsonl")), "facilitator teach")
+    fails_cleanly(run("demo", "singalong", "--scripted", "-o", str(demo)), "already exists")
     fails_cleanly(run("learn", str(demo), "-o", str(policy)), "already exists", "--force")
 
 
-def test_cut_short_trajectory_still_teaches(recorded, tmp_path: Path) -> None:
+def test_cut_short_trajectory_still_teaches(run: Run, recorded, tmp_path: Path) -> None:
     demo, _ = recorded
     cut = tmp_path / "cut.jsonl"
     data = demo.read_bytes()

@@ -24,7 +24,6 @@ from test_speech_audio import needs_portaudio, sounddevice_fails
 from test_speech_recognizer import hear, meanings
 
 from facilitator.errors import FacilitatorError
-from facilitator.plugins import default_host
 from facilitator.speech.audio import read_wav, resample
 from facilitator.speech.grammar import players_of
 from facilitator.speech.recognizer import CommandRecognizer
@@ -50,9 +49,9 @@ def rms(samples: np.ndarray) -> float:
 
 
 @pytest.fixture(scope="module")
-def recognizer() -> CommandRecognizer:
+def recognizer(bingo) -> CommandRecognizer:
     """The Bingo command recognizer for the default session's players."""
-    activity = default_host().activities()["bingo"]
+    activity = bingo
     observation = activity.simulator().reset(seed=0, players=activity.default_players)
     return CommandRecognizer(activity.repertoire(), players_of(observation.users))
 

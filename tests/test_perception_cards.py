@@ -88,11 +88,11 @@ def test_the_printed_png_itself_reads_as_an_unmarked_card(printed) -> None:
     folder, _ = printed
     reader = CardReader(CardSession.from_folder(folder))
     frame = cv2.imread(str(folder / "card-4.png"))
-    (card,) = reader.read(frame).cards
-    assert card.card_id == "card-4" and card.marked == ()
+    (card,) = reader.read(frame).materials
+    assert card.material_id == "card-4" and card.marked == ()
     assert card.user_activity_state == CORRECTLY_MARKED
     number = session_cards(7, 4)[3].rows[2][2]
-    (called,) = reader.read(frame, called=[number]).cards
+    (called,) = reader.read(frame, called=[number]).materials
     assert called.user_activity_state == MISSING_NUMBERS
 
 

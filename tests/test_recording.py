@@ -129,8 +129,12 @@ def test_an_activity_that_is_not_installed_is_named_with_the_file(
     assert str(caught.value).startswith(f"{path}: unknown activity 'chess' (installed: counting)")
 
 
-def test_every_installed_activity_records_and_loads_a_game(tmp_path: Path) -> None:
-    for name, activity in default_host().activities().items():
+def test_every_installed_activity_records_and_loads_a_game(
+    tmp_path: Path, singalong_installed: PluginHost
+) -> None:
+    activities = default_host().activities()
+    assert "singalong" in activities  # so there is always one, whatever else is blocked
+    for name, activity in activities.items():
         simulator = activity.simulator()
         observation = simulator.reset(seed=2, players=activity.default_players)
         path = tmp_path / f"{name}.jsonl"

@@ -28,7 +28,6 @@ from facilitator.models import (
     UserState,
     WorldState,
 )
-from facilitator.plugins import default_host
 from facilitator.simulation import TIMEOUT, BaseSimulator, command_target
 
 REPERTOIRE = Repertoire(
@@ -150,49 +149,47 @@ def test_command_target_works_without_a_simulator() -> None:
     assert command_target(Command(behavior="hello"), REPERTOIRE, ["u1"]) is None
 
 
-# --- a looping policy in Bingo ----------------------------------------------------------------
+# --- a looping policy in the sing-along ---------------------------------------------------------
 
 
-class _Joker:
-    """A demonstrator who only ever tells jokes."""
+class _Encore:
+    """A demonstrator who only ever sings the next verse, long after the song is over."""
 
-    name = "joker"
+    name = "encore"
 
     def decide(self, observation: Observation) -> Command:
-        return Command(behavior="joke")
+        return Command(behavior="sing_verse")
 
 
 @pytest.fixture(scope="module")
-def bingo():
-    return default_host().activity("bingo")
-
-
-@pytest.fixture(scope="module")
-def joking_policy(bingo, tmp_path_factory) -> Path:
-    """A policy learned from one game of nothing but jokes: it never ends a game."""
-    path = tmp_path_factory.mktemp("joker") / "policy.json"
-    game = demonstrate(bingo, _Joker(), seed=0, players=2)
-    learn([game], bingo).save(path)
+def looping_policy(singalong, tmp_path_factory) -> Path:
+    """A policy learned from one game of nothing but verses: it never ends a game."""
+    path = tmp_path_factory.mktemp("encore") / "policy.json"
+    game = demonstrate(singalong, _Encore(), seed=0, players=2)
+    learn([game], singalong).save(path)
     return path
 
 
-def test_facilitation_counts_the_games_stopped_at_the_step_cap(bingo, joking_policy) -> None:
+def test_facilitation_counts_the_games_stopped_at_the_step_cap(singalong, looping_policy) -> None:
     from facilitator.policy import Policy
 
-    policy = Policy.load(joking_policy, bingo)
-    done = experiments.facilitation(bingo, policy, games=2, players=2)
+    policy = Policy.load(looping_policy, singalong)
+    done = experiments.facilitation(singalong, policy, games=2, players=2)
     assert done.capped_games == 2
-    assert done.steps == 2 * bingo.simulator().max_steps
+    assert done.steps == 2 * singalong.simulator().max_steps
 
 
-def test_the_cli_says_how_many_games_hit_the_step_cap(joking_policy, tmp_path) -> None:
+def test_the_cli_says_how_many_games_hit_the_step_cap(
+    looping_policy, singalong_env, tmp_path
+) -> None:
     out = tmp_path / "rows.json"
     result = subprocess.run(
         [
-            *(sys.executable, "-m", "facilitator.cli.main", "facilitate", "bingo"),
-            *("--policy", str(joking_policy), "--games", "2", "--players", "2"),
+            *(sys.executable, "-m", "facilitator.cli.main", "facilitate", "singalong"),
+            *("--policy", str(looping_policy), "--games", "2", "--players", "2"),
             *("--json", str(out)),
         ],
+        env=singalong_env,
         capture_output=True,
         text=True,
         timeout=300,

@@ -1,15 +1,15 @@
 """The spoken-command grammar, pronunciations and the propose → yes/no flow (no audio here).
 
-The grammar is built from whatever repertoire it is given: these tests use the installed Bingo
-activity's and a small made-up one, and check the sentences, their meanings, the JSGF text,
-the errors that name the word and behavior at fault, and every path of the confirmation flow.
+The grammar is built from whatever repertoire it is given: these tests use the repertoires of
+the plugin guide's sing-along, of each installed activity and a small made-up one, and check
+the sentences, their meanings, the JSGF text, the errors that name the word and behavior at
+fault, and every path of the confirmation flow.
 """
 
 import pytest
 
 from facilitator.errors import FacilitatorError
 from facilitator.models import Behavior, Command, Display, Gesture, Repertoire
-from facilitator.plugins import default_host
 from facilitator.speech import CONTROL_PHRASES, CommandGrammar, ConfirmationFlow, Player
 from facilitator.speech.confirm import (
     FLOW_EVENT,
@@ -52,9 +52,10 @@ SMALL = Repertoire(
 )
 
 
-def test_every_phrase_of_the_installed_activity_is_a_sentence_with_its_meaning():
-    repertoire = default_host().activity("bingo").repertoire()
+def every_phrase_is_a_sentence_with_its_meaning(repertoire: Repertoire) -> None:
+    """Each phrase alone, or followed by a player's name or seat, means its behavior."""
     grammar = CommandGrammar(repertoire, PLAYERS)
+    assert any(b.target == "user" for b in repertoire.behaviors), "no phrase takes a player"
     for b in repertoire.behaviors:
         for phrase in b.phrases:
             if b.target == "none":
@@ -68,6 +69,16 @@ def test_every_phrase_of_the_installed_activity_is_a_sentence_with_its_meaning()
     for control, phrases in CONTROL_PHRASES.items():
         for phrase in phrases:
             assert grammar.interpret(phrase).control == control
+
+
+def test_every_phrase_of_the_sing_along_is_a_sentence_with_its_meaning(singalong):
+    every_phrase_is_a_sentence_with_its_meaning(singalong.repertoire())
+
+
+def test_every_phrase_of_each_installed_activity_is_a_sentence_with_its_meaning(
+    installed_activity,
+):
+    every_phrase_is_a_sentence_with_its_meaning(installed_activity.repertoire())
 
 
 def test_players_are_named_by_full_name_first_name_or_seat():

@@ -19,26 +19,16 @@ from pathlib import Path
 
 import pytest
 
-from facilitator.plugins import ENTRY_POINT_GROUP
-
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "singalong.py"
 GUIDE = ROOT / "docs" / "plugins.md"
 ACTIVITIES = ("bingo", "singalong", "trivia")
 
 
-@pytest.fixture(scope="module")
-def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A folder holding the sing-along as an installed distribution."""
-    site = tmp_path_factory.mktemp("site")
-    (site / "singalong.py").write_text(EXAMPLE.read_text())
-    info = site / "facilitator_singalong-0.1.0.dist-info"
-    info.mkdir()
-    (info / "METADATA").write_text(
-        "Metadata-Version: 2.1\nName: facilitator-singalong\nVersion: 0.1.0\n"
-    )
-    (info / "entry_points.txt").write_text(f"[{ENTRY_POINT_GROUP}]\nsingalong = singalong\n")
-    return site
+@pytest.fixture
+def site(singalong_site: Path) -> Path:
+    """The sing-along laid out as an installed distribution (see conftest)."""
+    return singalong_site
 
 
 def command(

@@ -5,13 +5,7 @@ import pytest
 from facilitator.demonstrators import ScriptedDemonstrator, demonstrate
 from facilitator.experiments import facilitation, scenario1, scenario2, scenario3
 from facilitator.learning import learn
-from facilitator.plugins import default_host
 from facilitator.testing import check_activity
-
-
-@pytest.fixture(scope="module")
-def trivia():
-    return default_host().activity("trivia")
 
 
 def every_row_at_100(lines) -> None:

@@ -42,13 +42,13 @@ def _wrong(frame, reading) -> list[str]:
     """Readings that give a letter the frame's truth does not clearly show."""
     shown = [t.team for t in frame.cards]
     bad = []
-    for card in reading.cards:
-        truth = frame.truth(card.card_id)
+    for card in reading.materials:
+        truth = frame.truth(card.material_id)
         if not card.readable:
             assert card.letter is None and card.reason
             continue
         if truth is None or shown.count(truth.team) > 1 or card.letter != truth.letter:
-            bad.append(f"{frame.kind}: {card.card_id} read as {card.letter}")
+            bad.append(f"{frame.kind}: {card.material_id} read as {card.letter}")
     return bad
 
 
@@ -121,9 +121,9 @@ def test_reader_reads_the_printed_card_itself(reader: AnswerCardReader) -> None:
         image = render_card(team, letter, seed=0, ppi=60)
         frame = cv2.copyMakeBorder(image, 40, 40, 40, 40, cv2.BORDER_CONSTANT, value=(90, 90, 90))
         reading = reader.read(frame)
-        assert [(c.card_id, c.user_activity_state, c.letter, c.team) for c in reading.cards] == [
-            (f"t{team}-{letter}", ANSWERED, letter, team)
-        ]
+        assert [
+            (c.material_id, c.user_activity_state, c.letter, c.team) for c in reading.materials
+        ] == [(f"t{team}-{letter}", ANSWERED, letter, team)]
 
 
 def test_reader_reads_clean_frames_right(reader: AnswerCardReader) -> None:
@@ -135,7 +135,7 @@ def test_reader_reads_clean_frames_right(reader: AnswerCardReader) -> None:
         reading = reader.read(frame.image)
         assert _wrong(frame, reading) == []
         for truth in frame.cards:
-            got = reading.card(truth.card_id)
+            got = reading.material(truth.card_id)
             readable += truth.readable
             read += bool(truth.readable and got and got.readable and got.letter == truth.letter)
             if not truth.readable:
@@ -152,7 +152,7 @@ def test_reader_never_reports_a_wrong_letter_on_hard_frames(reader: AnswerCardRe
         reading = reader.read(frame.image)
         wrong += _wrong(frame, reading)
         for truth in frame.cards:
-            got = reading.card(truth.card_id)
+            got = reading.material(truth.card_id)
             if truth.reason in ("two_cards", "out_of_frame", "too_small", "too_blurred"):
                 assert got is None or got.user_activity_state == OCCLUDED, (kind, got)
     assert wrong == []
@@ -161,7 +161,7 @@ def test_reader_never_reports_a_wrong_letter_on_hard_frames(reader: AnswerCardRe
 def test_a_team_showing_two_cards_has_not_answered(reader: AnswerCardReader) -> None:
     rng = np.random.default_rng(13)
     frame = make_frame(rng, "two_cards", teams=3, answers=["B", None, None])
-    team_cards = [c for c in reader.read(frame.image).cards if c.team == 1]
+    team_cards = [c for c in reader.read(frame.image).materials if c.team == 1]
     assert len(team_cards) == 2
     for card in team_cards:
         assert card.user_activity_state == OCCLUDED and card.letter is None
@@ -171,8 +171,11 @@ def test_a_team_showing_two_cards_has_not_answered(reader: AnswerCardReader) -> 
 def test_reader_ignores_other_teams_and_stray_markers() -> None:
     rng = np.random.default_rng(14)
     frame = make_frame(rng, "clutter", teams=6, answers=[None, None, None, None, "C", "A"])
-    assert {c.card_id for c in AnswerCardReader(6).read(frame.image).cards} == {"t5-C", "t6-A"}
-    assert AnswerCardReader(4).read(frame.image).cards == ()  # teams 5 and 6 do not play
+    assert {c.material_id for c in AnswerCardReader(6).read(frame.image).materials} == {
+        "t5-C",
+        "t6-A",
+    }
+    assert AnswerCardReader(4).read(frame.image).materials == ()  # teams 5 and 6 do not play
 
 
 def test_bad_frames_and_files_give_one_clear_error(tmp_path: Path) -> None:
@@ -194,6 +197,21 @@ def test_bad_frames_and_files_give_one_clear_error(tmp_path: Path) -> None:
     good = tmp_path / "frame.png"
     cv2.imwrite(str(good), make_frame(np.random.default_rng(1), "plain", teams=2).image)
     assert hooks.load_frame(good).shape == (720, 1280, 3)
+
+
+def test_materials_in_recognises_every_file_trivia_writes(tmp_path: Path) -> None:
+    hooks = TriviaPerception()
+    assert hooks.materials_in(tmp_path / "not-yet") == ()
+    written = render_materials(tmp_path, seed=2, players=2, dpi=50)
+    for name in ("t7-A.png", "t1-E.png", "t1-A.json", "card-1.png", "seats.json"):
+        (tmp_path / name).write_text("not a Trivia card")
+    assert hooks.materials_in(tmp_path) == tuple(sorted(written))
+
+
+def test_the_reader_takes_the_observation_and_reads_cards_alike(reader: AnswerCardReader) -> None:
+    frame = make_frame(np.random.default_rng(3), "plain", teams=3)
+    alone = reader.read(frame.image)
+    assert alone.materials and reader.read(frame.image, _observation(3)) == alone
 
 
 # --- hooks and the simulated room -----------------------------------------------------------
@@ -218,9 +236,9 @@ def test_hooks_fold_readings_into_the_observation(tmp_path: Path) -> None:
     hooks = TriviaPerception()
     assert isinstance(hooks, Perception)
     observation = _observation(3)
-    assert hooks.card_owner("t2-C", observation) == "t2"
-    assert hooks.card_owner("t5-A", observation) is None
-    assert hooks.card_owner("card-1", observation) is None
+    assert hooks.material_owner("t2-C", observation) == "t2"
+    assert hooks.material_owner("t5-A", observation) is None
+    assert hooks.material_owner("card-1", observation) is None
 
     room = hooks.room_renderer(players=3)
     assert isinstance(room, RoomRenderer)
@@ -238,7 +256,7 @@ def test_hooks_fold_readings_into_the_observation(tmp_path: Path) -> None:
     # Team 2 holds up no card: with no question open it is waiting (thinking while one is).
     assert [u.activity_state for u in seen.users] == [ANSWERED, "waiting", ANSWERED]
     assert [u.assistance_request for u in seen.users] == [True, False, False]
-    assert {c.card_id: c.letter for c in states.cards} == {"t1-D": "D", "t3-A": "A"}
+    assert {c.material_id: c.letter for c in states.materials} == {"t1-D": "D", "t3-A": "A"}
 
 
 def test_observe_tells_unreadable_from_no_card() -> None:
@@ -291,7 +309,9 @@ def test_room_draws_a_world_through_the_adapter() -> None:
     room = TriviaRoom(2)
     rng = np.random.default_rng(5)
     reading = AnswerCardReader(2).read(room.camera(world, rng))
-    assert [(c.card_id, c.letter) for c in reading.cards] == [("t2-B", "B")]  # t1's is hidden
+    assert [(c.material_id, c.letter) for c in reading.materials] == [
+        ("t2-B", "B")
+    ]  # t1's is hidden
     assert room.ir(world, rng).shape == (480, 640)
     with pytest.raises(FacilitatorError, match="laid out for 2 teams"):
         room.photo([TeamView(seat=0, letter="A")], rng)

@@ -108,8 +108,22 @@ def test_files_that_are_no_bank_say_what_to_do(tmp_path: Path, name, text, messa
 
 
 def test_a_missing_file_is_named(tmp_path: Path) -> None:
-    with pytest.raises(FacilitatorError, match="no such question file"):
+    with pytest.raises(FacilitatorError, match=r"none\.csv: not found; give the path of a"):
         load_bank(tmp_path / "none.csv")
+
+
+def test_a_fifo_is_refused_without_waiting_for_a_writer(tmp_path: Path) -> None:
+    fifo = tmp_path / "questions.csv"
+    os.mkfifo(fifo)
+    with pytest.raises(FacilitatorError, match="not a regular file"):
+        load_bank(fifo)
+
+
+def test_text_that_is_not_utf8_is_one_error(tmp_path: Path) -> None:
+    path = tmp_path / "questions.csv"
+    path.write_bytes(b"question,a\n\xff\xfe,b\n")
+    with pytest.raises(FacilitatorError, match="is not UTF-8 text"):
+        load_bank(path)
 
 
 def test_the_environment_chooses_the_bank(tmp_path: Path, monkeypatch) -> None:

@@ -7,17 +7,11 @@ import pytest
 from facilitator.demonstrators import ScriptedDemonstrator, demonstrate
 from facilitator.errors import FacilitatorError
 from facilitator.models import Command, Step
-from facilitator.plugins import default_host
 from facilitator.simulation import TIMEOUT
 from facilitator.speech import CommandGrammar, Player
 from facilitator_trivia import behaviors as b
 from facilitator_trivia.simulator import TriviaSimulator
 from facilitator_trivia.world import TriviaObservation, TriviaWorld
-
-
-@pytest.fixture(scope="module")
-def trivia():
-    return default_host().activity("trivia")
 
 
 def seen(step: Step) -> TriviaObservation:
@@ -113,9 +107,9 @@ def test_answers_are_seen_from_the_front_and_hidden_cards_are_occluded(trivia) -
                 assert user.activity_state in ("answered", "waiting")
 
 
-def test_phrases_differ_from_bingos_and_each_other_and_are_sentences() -> None:
+def test_phrases_differ_from_bingos_and_each_other_and_are_sentences(bingo) -> None:
     trivia_phrases = [p for behavior in b.REPERTOIRE.behaviors for p in behavior.phrases]
-    bingo = default_host().activity("bingo").repertoire()
+    bingo = bingo.repertoire()
     bingo_phrases = {p for behavior in bingo.behaviors for p in behavior.phrases}
     assert len(b.REPERTOIRE.behaviors) >= 10
     assert len(set(trivia_phrases)) == len(trivia_phrases)

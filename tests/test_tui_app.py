@@ -51,6 +51,16 @@ async def start(pilot) -> DemonstrateScreen:
     return pilot.app.screen
 
 
+def flat(text: str) -> str:
+    """``text`` with each run of spaces and line breaks as one space, as a reader takes it in."""
+    return " ".join(text.split())
+
+
+def shown(widget) -> str:
+    """What ``widget`` shows, its spacing flattened."""
+    return flat(str(widget.render()))
+
+
 def table_cells(table) -> list[list[str]]:
     return [[str(c) for c in table.get_row_at(i)] for i in range(table.row_count)]
 
@@ -81,11 +91,12 @@ def test_a_coverage_game_by_keys_teaches_a_fully_correct_policy(tmp_path):
             assert app.session.policy is not None
             assert (tmp_path / "bingo" / "policy.json").exists()
             rules = str(teach.query_one("#rules-text").render())
-            assert "Rule 1:" in rules and "Call Bingo number" in rules
+            assert "Rule 1:" in rules and "Call a number" in rules
 
             await pilot.press("2")
             covered = table_cells(teach.query_one("#coverage-table"))
-            assert len(covered) == 11 and all(row[0] == "yes" for row in covered)
+            assert len(covered) == 11
+            assert all(row[0] == f"{row[1]} of {row[1]}" for row in covered)
 
             await pilot.press("e")
             await app.workers.wait_for_complete()
@@ -110,26 +121,29 @@ def test_typing_with_completion_and_choosing_a_player(tmp_path):
             await pilot.press("slash", *"go to a")
             typed = screen.query_one("#typed")
             assert typed._suggestion == "go to Ada"  # the completion offered
+            # Nobody asked for help: going to Ada is asked about first (y gives it).
             await pilot.press("right", "enter")
+            assert isinstance(app.screen, ConfirmDialog)
+            await pilot.press("y")
             assert demo.steps[-1].command == Command(behavior="navigate_to_user", target="p1")
             # A behavior aimed at a player, typed without one, asks for the player.
             await pilot.press("slash", *"encourage", "enter")
-            assert "which player?" in str(screen.query_one("#proposal").render())
-            await pilot.press("2")
+            assert "which player?" in shown(screen.query_one("#proposal"))
+            await pilot.press("2", "y")
             assert demo.steps[-1].command == Command(behavior="encourage", target="p2")
             # Something that names no behavior is one clear line, and nothing is recorded.
             await pilot.press("slash", *"dance", "enter")
-            assert "names no behavior" in str(screen.query_one("#proposal").render())
+            assert "names no behavior" in shown(screen.query_one("#proposal"))
             assert len(demo.steps) == 2
             # By key: "u" asks which player; Esc cancels, Enter takes the one suggested (the
             # player beside the robot: Ada, whom it went to).
             go = app.session.keys["navigate_to_user"]
             await pilot.press(go)
-            assert "Enter 1 Ada" in str(screen.query_one("#proposal").render())
+            assert "Enter 1 Ada" in shown(screen.query_one("#proposal"))
             await pilot.press("escape")
-            assert "Cancelled" in str(screen.query_one("#proposal").render())
+            assert "Cancelled" in shown(screen.query_one("#proposal"))
             assert len(demo.steps) == 2
-            await pilot.press(go, "enter")
+            await pilot.press(go, "enter", "y")
             assert demo.steps[-1].command == Command(behavior="navigate_to_user", target="p1")
 
     run(scenario())
@@ -149,7 +163,8 @@ def test_undo_takes_back_the_last_step_in_the_file_and_the_room(tmp_path):
             assert len(demo.steps) == 2 and len(load_trajectory(demo.path)) == 2
             assert demo.observation.called == called_before[:-1]
             assert room.drawn_step == demo.observation.k == 2
-            assert "Undone: step 3" in str(screen.query_one("#proposal").render())
+            notes = "\n".join(str(e) for e in screen.query_one(StepLog).entries)
+            assert "undone: step 3" in notes
             assert "Steps · 2" in screen.query_one(StepLog).border_title
 
     run(scenario())
@@ -160,7 +175,9 @@ def test_guided_teaching_proposes_and_enter_accepts(tmp_path):
         app = new_app(tmp_path, guided=True)
         async with app.run_test(size=(80, 24)) as pilot:
             screen = await start(pilot)
-            assert screen.proposal is None  # nothing learned yet
+            # Nothing learned yet: the activity's usual rule is proposed.
+            observation = app.session.demonstration.observation
+            assert screen.proposal.command == app.session.activity.instructed(observation)
             played = await play_game(pilot, accept=True)
             # Every correction taught the robot one situation: far fewer than commands given.
             assert played.accepted > played.corrections
@@ -282,6 +299,11 @@ def help_text(app) -> str:
     return "\n".join(str(s.render()) for s in app.screen.query(".help-section"))
 
 
+def help_words(app) -> str:
+    """The help as a reader takes it in: wrapped descriptions read on as one line."""
+    return flat(help_text(app))
+
+
 def test_the_help_lists_every_key_of_the_demonstrate_screen(tmp_path):
     async def scenario():
         app = new_app(tmp_path)
@@ -302,7 +324,10 @@ def test_the_help_lists_every_key_of_the_demonstrate_screen(tmp_path):
                 "F4",
                 "ctrl+q",
                 "/",
-                "1 … 9",
+                "1–9",
+                "ctrl+y",
+                "ctrl+l",
+                "ctrl+p",
                 "y / n",
             ):
                 assert key in text, key
@@ -327,17 +352,18 @@ def test_the_help_lists_every_key_of_each_screen_in_words(tmp_path, where):
             if where.startswith("f"):
                 await start(pilot)
                 await pilot.press(where)
-            shown = app.screen
+            below = app.screen
             await pilot.press("f1")
-            text = help_text(app)
-            for binding in (*shown.BINDINGS, *app.BINDINGS):
+            text = help_words(app)
+            for binding in (*below.BINDINGS, *app.BINDINGS):
                 if binding.description:
                     said = binding.tooltip or binding.description
-                    assert f"{key_label(binding.key)}" in text and said[1:] in text, said
-            for keys, what in getattr(shown, "HELP_KEYS", ()):
-                assert keys in text and what[1:] in text
+                    keys = binding.key_display or key_label(binding.key)
+                    assert keys in text and flat(said[1:]) in text, said
+            for keys, what in getattr(below, "HELP_KEYS", ()):
+                assert keys in text and flat(what[1:]) in text
             await pilot.press("escape")
-            assert app.screen is shown
+            assert app.screen is below
 
     run(scenario())
 
@@ -555,8 +581,9 @@ def test_the_teach_screen_learns_from_the_chosen_games_only(tmp_path):
             await pilot.press("up", "up", "space")  # drop the whole game
             assert status().startswith("1 of 3 chosen (5 steps)")
             await pilot.press("2")
-            covered = {row[2]: row[0] for row in table_cells(teach.query_one("#coverage-table"))}
-            assert covered["Start ANR"] == "yes" and covered["Help AR bingo"] == "not yet"
+            covered = {row[2]: row[:2] for row in table_cells(teach.query_one("#coverage-table"))}
+            assert covered["Start ANR"] == ["—", "1"]
+            assert covered["Help AR bingo"] == ["not yet", "0"]
             await pilot.press("l")
             await app.workers.wait_for_complete()
             await pilot.pause()
@@ -564,10 +591,18 @@ def test_the_teach_screen_learns_from_the_chosen_games_only(tmp_path):
             assert app.session.policy.decide(whole.steps[-1].observation).command != (
                 whole.steps[-1].command
             )  # five steps never showed the end of the game
+            first = (tmp_path / "bingo" / "policy.json").read_bytes()
             await pilot.press("a", "l")
+            # A policy is there already: learning again asks first.
+            assert isinstance(app.screen, ConfirmDialog) and "Replace" in str(app.screen.question)
+            await pilot.press("n")
+            assert "Kept the policy learned before" in status()
+            assert (tmp_path / "bingo" / "policy.json").read_bytes() == first
+            await pilot.press("l", "y")
             await app.workers.wait_for_complete()
             await pilot.pause()
             assert "from 2 demonstrations," in status()
+            assert (tmp_path / "bingo" / "policy.previous.json").read_bytes() == first
             await pilot.press("a", "l")  # pressed again, "a" chooses none
             assert "Choose at least one demonstration first" in status()
 

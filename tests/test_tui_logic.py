@@ -1,13 +1,15 @@
 """The teaching app's logic without Textual: keys, typed commands, the room plan, recording
-step by step with undo and resume, guidance counts, coverage, the set-up form's checks."""
+step by step with undo and resume, guidance counts, coverage, the set-up form's checks.
+
+The activity taught is the sing-along of the plugin guide, so no activity plugin is needed.
+"""
 
 import json
 
 import pytest
 
 from facilitator.errors import FacilitatorError
-from facilitator.models import OCCLUDED, Command
-from facilitator.plugins import default_host
+from facilitator.models import OCCLUDED, Behavior, Command, Repertoire
 from facilitator.recording import load_trajectory
 from facilitator.tui.commands import assign_keys, completions, parse
 from facilitator.tui.coverage import coverage
@@ -18,15 +20,14 @@ from facilitator.tui.roomplan import plan
 from facilitator.tui.screens.setup import read_settings
 from facilitator.tui.watching import WatchRun
 
-
-@pytest.fixture(scope="module")
-def bingo():
-    return default_host().activity("bingo")
+NAMES = ["Mary", "John", "Ruth", "Siobhan", "Ada", "Bo", "Cy", "Di"]
 
 
 @pytest.fixture
-def folder(tmp_path, bingo):
-    return ActivityFolder(tmp_path, bingo)
+def folder(tmp_path, singalong, singalong_installed):
+    """The sing-along's data folder; its recordings read back as any reader's would, through
+    the installed activity their header names."""
+    return ActivityFolder(tmp_path, singalong)
 
 
 def settings(**changes) -> SessionSettings:
@@ -42,51 +43,57 @@ def play(demo: Demonstration, steps: int) -> None:
 # --- keys and typed commands ---------------------------------------------------------------
 
 
-def test_every_behavior_gets_its_own_memorable_key(bingo):
-    keys = assign_keys(bingo.repertoire())
-    assert len(set(keys.values())) == len(keys) == len(bingo.repertoire().behaviors)
-    assert keys["greeting"] == "g" and keys["call_number"] == "c" and keys["joke"] == "j"
+def test_every_behavior_gets_its_own_memorable_key(singalong):
+    keys = assign_keys(singalong.repertoire())
+    assert len(set(keys.values())) == len(keys) == len(singalong.repertoire().behaviors)
+    assert keys["welcome"] == "w" and keys["sing_verse"] == "s" and keys["cheer_up"] == "c"
+    # "g" is taken by go_to, so go_back and goodbye get the next letter of their names.
+    assert keys["go_to"] == "g" and keys["go_back"] == "b" and keys["goodbye"] == "o"
     assert all(len(k) == 1 for k in keys.values())
 
 
-def test_keys_avoid_reserved_ones(bingo):
-    keys = assign_keys(bingo.repertoire(), reserved="gc")
+def test_keys_avoid_reserved_ones(singalong):
+    keys = assign_keys(singalong.repertoire(), reserved="gc")
     assert "g" not in keys.values() and "c" not in keys.values()
+    assert len(set(keys.values())) == len(keys)
 
 
-def test_typed_phrases_name_behaviors_and_players(bingo):
-    users = bingo.simulator().reset(seed=1, players=4).users
-    r = bingo.repertoire()
-    assert parse("Go to Mary", r, users).command == Command(
-        behavior="navigate_to_user", target="p1"
-    )
-    assert parse("go to the front", r, users).command == Command(behavior="navigate_to_front")
-    assert parse("encourage player three", r, users).command.target == "p3"
-    assert parse("celebrate 4", r, users).command.target == "p4"
-    assert parse("mark numbers", r, users).command is None  # the player is asked for next
-    assert parse("call a number", r, users).command == Command(behavior="call_number")
+def test_typed_phrases_name_behaviors_and_players(singalong):
+    users = singalong.simulator().reset(seed=1, players=4, names=NAMES[:4]).users
+    r = singalong.repertoire()
+    assert parse("Go to Mary", r, users).command == Command(behavior="go_to", target="p1")
+    assert parse("go back", r, users).command == Command(behavior="go_back")
+    assert parse("cheer up player three", r, users).command.target == "p3"
+    assert parse("cheer up 4", r, users).command.target == "p4"
+    assert parse("go to", r, users).command is None  # the player is asked for next
+    assert parse("next verse", r, users).command == Command(behavior="sing_verse")
+    # The longest phrase that fits wins: "go to the front" is not "go to" a player.
+    front = Behavior(name="go_front", phrases=("go to the front",), speech="To the front.")
+    more = Repertoire(behaviors=(*r.behaviors, front))
+    assert parse("go to the front", more, users).command == Command(behavior="go_front")
+    assert parse("go to Ruth", more, users).command == Command(behavior="go_to", target="p3")
 
 
 @pytest.mark.parametrize(
     ("text", "problem"),
     [
         ("dance", "names no behavior"),
-        ("tell a joke to Mary", "not aimed at a player"),
+        ("next verse to Mary", "not aimed at a player"),
         ("go to Zed", "no player 'zed'"),
         ("", "type a behavior"),
     ],
 )
-def test_a_typed_command_that_names_nothing_says_why(bingo, text, problem):
-    users = bingo.simulator().reset(seed=1, players=4).users
+def test_a_typed_command_that_names_nothing_says_why(singalong, text, problem):
+    users = singalong.simulator().reset(seed=1, players=4, names=NAMES[:4]).users
     with pytest.raises(FacilitatorError, match=problem):
-        parse(text, bingo.repertoire(), users)
+        parse(text, singalong.repertoire(), users)
 
 
-def test_completions_offer_each_phrase_with_each_player(bingo):
-    users = bingo.simulator().reset(seed=1, players=2, names=["Ada", "Bo"]).users
-    found = completions(bingo.repertoire(), users)
-    assert "go to Ada" in found and "go to Bo" in found and "call a number" in found
-    assert "call a number Ada" not in found
+def test_completions_offer_each_phrase_with_each_player(singalong):
+    users = singalong.simulator().reset(seed=1, players=2, names=["Ada", "Bo"]).users
+    found = completions(singalong.repertoire(), users)
+    assert "go to Ada" in found and "go to Bo" in found and "next verse" in found
+    assert "next verse Ada" not in found
 
 
 # --- the room ------------------------------------------------------------------------------
@@ -96,20 +103,20 @@ def room_text(observation, world, width=50, height=12):
     return ["".join(text for text, _ in line) for line in plan(observation, world, width, height)]
 
 
-def test_the_room_draws_each_player_with_what_the_robot_sees_and_the_truth_apart(bingo):
-    sim = bingo.simulator()
+def test_the_room_draws_each_player_with_what_the_robot_sees_and_the_truth_apart(singalong):
+    sim = singalong.simulator()
     observation = sim.reset(seed=1, players=4, coverage=True)
     while not observation.requests:
-        observation = sim.apply(bingo.instructed(observation)).observation
+        observation = sim.apply(singalong.instructed(observation)).observation
     asking = observation.requests[0]
-    observation = sim.apply(Command(behavior="navigate_to_user", target=asking.id)).observation
+    observation = sim.apply(Command(behavior="go_to", target=asking.id)).observation
     lines = room_text(observation, sim.world)
     rule = next(i for i, line in enumerate(lines) if "only the simulator knows" in line)
     seen, truth = "\n".join(lines[:rule]), "\n".join(lines[rule:])
     for user in observation.users:
         assert f"{user.seat + 1} {user.name}" in seen
     assert "asks 1st" in seen and OCCLUDED in seen
-    # The simulator's truth (e.g. a card out of view) appears only below the rule.
+    # The simulator's truth (how singers the robot is not beside are) appears only below it.
     true_states = {u.activity_state.replace("_", " ").split()[0] for u in sim.world.users}
     assert all(state in truth for state in true_states)
     assert ("hidden" in truth) == (not sim.world.user(asking.id).visible)
@@ -120,26 +127,27 @@ def test_the_room_draws_each_player_with_what_the_robot_sees_and_the_truth_apart
     assert abs(lines[robot_row].index("◆") - lines[names_row].index(asking.name)) <= 6
 
 
-def test_the_room_without_a_simulator_shows_no_truth(bingo):
-    observation = bingo.simulator().reset(seed=2, players=3)
+def test_the_room_without_a_simulator_shows_no_truth(singalong):
+    observation = singalong.simulator().reset(seed=2, players=3)
     lines = room_text(observation, None)
     assert not any("simulator" in line for line in lines)
     assert all(len(line) == 50 for line in lines)
 
 
-def test_the_room_fits_any_size(bingo):
-    sim = bingo.simulator()
+def test_the_room_fits_any_size(singalong):
+    sim = singalong.simulator()
     observation = sim.reset(seed=2, players=8)
     for width, height in ((10, 3), (30, 8), (200, 60)):
         lines = room_text(observation, sim.world, width, height)
         assert all(len(line) == max(10, width) for line in lines)
 
 
-def test_a_crowded_room_keeps_each_request_s_place_in_the_queue(bingo):
-    sim = bingo.simulator()
-    observation = sim.reset(seed=3, players=8)
+def test_a_crowded_room_keeps_each_request_s_place_in_the_queue(singalong):
+    sim = singalong.simulator()
+    observation = sim.reset(seed=3, players=8, names=NAMES)
     while len(observation.requests) < 3:
-        observation = sim.apply(Command(behavior="call_number")).observation
+        assert observation.sung < observation.verses, "the song ended with fewer requests"
+        observation = sim.apply(Command(behavior="sing_verse")).observation
     for width in (48, 60):  # four and five cells a player
         lines = room_text(observation, sim.world, width=width)
         names = next(i for i, line in enumerate(lines) if "1 M" in line)
@@ -152,8 +160,8 @@ def test_a_crowded_room_keeps_each_request_s_place_in_the_queue(bingo):
 # --- recording a demonstration -------------------------------------------------------------
 
 
-def test_each_command_is_on_disk_before_the_next_one(folder, bingo):
-    demo = Demonstration(bingo, folder, settings())
+def test_each_command_is_on_disk_before_the_next_one(folder, singalong):
+    demo = Demonstration(singalong, folder, settings())
     assert demo.path is None  # no file until the first command
     play(demo, 5)
     trajectory = load_trajectory(demo.path)
@@ -162,13 +170,13 @@ def test_each_command_is_on_disk_before_the_next_one(folder, bingo):
     assert trajectory.header.seed == 5 and trajectory.header.demonstrator == "Ann"
 
 
-def test_an_impossible_command_changes_nothing(folder, bingo):
-    demo = Demonstration(bingo, folder, settings())
+def test_an_impossible_command_changes_nothing(folder, singalong):
+    demo = Demonstration(singalong, folder, settings())
     play(demo, 2)
     before = demo.observation
     for bad in (
-        Command(behavior="celebrate"),
-        Command(behavior="joke", target="p1"),
+        Command(behavior="cheer_up"),
+        Command(behavior="sing_verse", target="p1"),
         Command(behavior="fly"),
     ):
         with pytest.raises(FacilitatorError):
@@ -176,10 +184,12 @@ def test_an_impossible_command_changes_nothing(folder, bingo):
     assert demo.observation == before and len(load_trajectory(demo.path)) == 2
 
 
-def test_undo_replays_the_game_without_the_last_step(folder, bingo):
-    demo = Demonstration(bingo, folder, settings())
+def test_undo_replays_the_game_without_the_last_step(folder, singalong):
+    demo = Demonstration(singalong, folder, settings())
     play(demo, 6)
-    after_five = Demonstration(bingo, ActivityFolder(folder.root / "other", bingo), settings())
+    after_five = Demonstration(
+        singalong, ActivityFolder(folder.root / "other", singalong), settings()
+    )
     play(after_five, 5)
     demo.undo()
     assert demo.observation == after_five.observation and demo.world == after_five.world
@@ -188,8 +198,8 @@ def test_undo_replays_the_game_without_the_last_step(folder, bingo):
     assert kinds[-1] == "undo"
 
 
-def test_a_game_played_to_its_end_is_saved_complete(folder, bingo):
-    demo = Demonstration(bingo, folder, settings())
+def test_a_game_played_to_its_end_is_saved_complete(folder, singalong):
+    demo = Demonstration(singalong, folder, settings())
     while not demo.done:
         play(demo, 1)
     trajectory = demo.finish()
@@ -198,26 +208,26 @@ def test_a_game_played_to_its_end_is_saved_complete(folder, bingo):
         demo.undo()
 
 
-def test_an_unfinished_game_is_offered_and_resumes_where_it_stopped(folder, bingo):
-    demo = Demonstration(bingo, folder, settings(names=("Ada", "Bo", "Cy", "Di")))
+def test_an_unfinished_game_is_offered_and_resumes_where_it_stopped(folder, singalong):
+    demo = Demonstration(singalong, folder, settings(names=("Ada", "Bo", "Cy", "Di")))
     play(demo, 9)
     demo.close()
     (unfinished,) = folder.unfinished()
-    resumed = Demonstration.resume(bingo, folder, unfinished.path)
+    resumed = Demonstration.resume(singalong, folder, unfinished.path)
     assert len(resumed.steps) == 9 and resumed.observation == demo.observation
     assert [u.name for u in resumed.observation.users] == ["Ada", "Bo", "Cy", "Di"]
     play(resumed, 1)
     assert len(load_trajectory(unfinished.path)) == 10
 
 
-def test_a_recording_being_made_elsewhere_cannot_be_resumed(folder, bingo):
-    demo = Demonstration(bingo, folder, settings())
+def test_a_recording_being_made_elsewhere_cannot_be_resumed(folder, singalong):
+    demo = Demonstration(singalong, folder, settings())
     play(demo, 3)
     with pytest.raises(FacilitatorError, match="another program is recording"):
-        Demonstration.resume(bingo, folder, demo.path)
+        Demonstration.resume(singalong, folder, demo.path)
 
 
-def test_unreadable_files_are_listed_with_their_problem(folder, bingo):
+def test_unreadable_files_are_listed_with_their_problem(folder, singalong):
     folder.ensure()
     (folder.path / "broken.jsonl").write_text('{"kind": "header"}\n')
     (recording,) = folder.recordings()
@@ -235,14 +245,14 @@ def test_the_data_root_follows_xdg(monkeypatch, tmp_path):
 # --- guidance, coverage, watching ----------------------------------------------------------
 
 
-def test_guidance_counts_accepted_proposals_and_corrections(folder, bingo):
-    demo = Demonstration(bingo, folder, settings())
+def test_guidance_counts_accepted_proposals_and_corrections(folder, singalong):
+    demo = Demonstration(singalong, folder, settings())
     play(demo, 12)
-    guidance = Guidance(policy=learn_policy(bingo, [demo.trajectory]))
+    guidance = Guidance(policy=learn_policy(singalong, [demo.trajectory]))
     proposal = guidance.propose(demo.observation)
     assert proposal is not None
-    right = bingo.instructed(demo.observation)
-    wrong = Command(behavior="joke") if right.behavior != "joke" else Command(behavior="greeting")
+    right = singalong.instructed(demo.observation)
+    wrong = Command(behavior="goodbye" if right.behavior != "goodbye" else "welcome")
     guidance.record(proposal.command, proposal)
     guidance.record(wrong, proposal)
     guidance.record(right, None)
@@ -253,21 +263,22 @@ def test_guidance_counts_accepted_proposals_and_corrections(folder, bingo):
     assert Guidance(enabled=False, policy=guidance.policy).propose(demo.observation) is None
 
 
-def test_coverage_counts_the_steps_of_each_table_row(folder, bingo):
-    demo = Demonstration(bingo, folder, settings())
+def test_coverage_counts_the_steps_of_each_table_row(folder, singalong):
+    demo = Demonstration(singalong, folder, settings())
     play(demo, 3)
-    lines = coverage(bingo, [demo.trajectory])
-    assert len(lines) == len(bingo.table_rows())
+    lines = coverage(singalong, [demo.trajectory])
+    assert len(lines) == len(singalong.table_rows())
     counts = {line.expected: line.steps for line in lines}
-    assert counts["greeting"] == 1 and counts["call_number"] == 2 and counts["celebrate"] == 0
+    assert counts["welcome"] == 1 and counts["sing_verse"] == 1 and counts["go_to"] == 1
+    assert counts["cheer_up"] == counts["goodbye"] == 0
 
 
-def test_a_watch_run_plays_every_game_and_tallies_it(folder, bingo):
-    demo = Demonstration(bingo, folder, settings())
+def test_a_watch_run_plays_every_game_and_tallies_it(folder, singalong):
+    demo = Demonstration(singalong, folder, settings())
     while not demo.done:
         play(demo, 1)
-    policy = learn_policy(bingo, [demo.finish()])
-    run = WatchRun(bingo, policy, games=2, players=4, seed=40)
+    policy = learn_policy(singalong, [demo.finish()])
+    run = WatchRun(singalong, policy, games=2, players=4, seed=40)
     steps = 0
     while (watched := run.step()) is not None:
         steps += 1
@@ -286,12 +297,21 @@ def test_a_watch_run_plays_every_game_and_tallies_it(folder, bingo):
         ("3", "Ada, Bo", "1", "Names: 2 names for 3 players"),
         ("2", "Ada, ada", "1", "Names: two players share a name"),
         ("2", "", "x", "Seed: 'x' is not a whole number"),
-        ("2", "", "-3", "Seed: must be 0 or more"),
+        ("2", "", "-3", "Seed: must be 0 to 4294967295"),
+        ("2", "", "4294967296", "Seed: must be 0 to 4294967295"),
+        ("13", "", "1", "Players: 13 is out of range; choose 1 to 12"),
     ],
 )
 def test_the_setup_form_names_the_wrong_field(players, names, seed, problem):
     with pytest.raises(FacilitatorError, match=problem):
         read_settings("Ann", players, names, False, seed)
+
+
+def test_the_setup_form_allows_no_more_players_than_the_activity(trivia):
+    most = trivia.max_players
+    assert read_settings("Ann", str(most), "", False, "1", most=most).players == most
+    with pytest.raises(FacilitatorError, match=f"Players: 7 is out of range; choose 1 to {most}"):
+        read_settings("Ann", "7", "", False, "1", most=most)
 
 
 def test_the_setup_form_reads_names_and_defaults_the_demonstrator():

@@ -80,7 +80,9 @@ def test_spoken_commands_are_confirmed_before_they_are_sent(tmp_path):
             await pilot.press("space")
             await heard(pilot)
             assert isinstance(app.screen, ConfirmDialog)
-            assert "Navigate to user → Ruth" in str(app.screen.question)
+            # Nobody asked for help, so the question also says what the rules would do.
+            assert "Go to Ruth" in str(app.screen.question)
+            assert "the room does not show now" in str(app.screen.question)
             await pilot.press("space")  # answer by voice
             await heard(pilot)
             assert demo.steps[-1].command == Command(behavior="navigate_to_user", target="p3")
@@ -97,7 +99,7 @@ def test_spoken_commands_are_confirmed_before_they_are_sent(tmp_path):
             await pilot.press("space")
             await heard(pilot)
             assert isinstance(app.screen, ConfirmDialog)
-            assert "Joke" in str(app.screen.question)
+            assert "Tell a joke" in str(app.screen.question)
             await pilot.press("n")
             assert len(demo.steps) == 2
             assert "Dropped" in str(screen.query_one("#proposal").render())
@@ -124,7 +126,10 @@ def test_no_microphone_is_one_line_and_the_keys_still_work(tmp_path):
             await pilot.press("enter", "space")
             await heard(pilot)
             message = str(app.screen.query_one("#proposal").render())
-            assert message.startswith("no microphone") and "\n" not in message
+            assert message.startswith("No microphone") and "\n" not in message
+            # In staff words on screen; why, in full, in the message history.
+            assert "use the keys" in message and "device" not in message
+            assert any("microphone: no microphone" in m.text for m in app.messages.messages)
             assert not app.screen.query_one("#voice").has_class("-listening")
             await pilot.press("g")
             assert app.session.demonstration.steps[-1].command == Command(behavior="greeting")

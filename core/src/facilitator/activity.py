@@ -12,11 +12,12 @@ with a ``Simulator[BingoObservation]`` and a ``StateExtractor[BingoObservation]`
 """
 
 from abc import ABC, abstractmethod
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, ClassVar, Generic
 
 from facilitator.errors import FacilitatorError
 from facilitator.features import StateExtractor
+from facilitator.limits import MAX_PLAYERS
 from facilitator.models import (
     Command,
     Event,
@@ -29,6 +30,7 @@ from facilitator.models import (
 
 if TYPE_CHECKING:
     from facilitator.memory import RobotMemory
+    from facilitator.options import ActivityOption
     from facilitator.perception import Perception
     from facilitator.situations import SituationTable
 
@@ -145,6 +147,9 @@ class Activity(ABC, Generic[ObsT]):
     observation_type: ClassVar[type[Observation]] = Observation
     #: The number of players the activity is designed for.
     default_players: ClassVar[int] = 4
+    #: The most players a game may have: every command and the teaching app refuse more. At
+    #: most :data:`facilitator.limits.MAX_PLAYERS` (12), which is also the default.
+    max_players: ClassVar[int] = MAX_PLAYERS
     #: The activity's Table I as data, from which :meth:`instructed`, :meth:`label` and
     #: :meth:`table_rows` follow; an activity may override those three instead.
     situations: ClassVar["SituationTable[Any] | None"] = None
@@ -190,6 +195,28 @@ class Activity(ABC, Generic[ObsT]):
                 "table_rows"
             )
         return self.situations
+
+    def options(self) -> tuple["ActivityOption", ...]:
+        """The options staff may give the activity on the command line (none by default).
+
+        Every command that sets up games (``demo``, ``facilitate``, ``experiment``, ``teach``,
+        ``run``) offers them as ``--NAME VALUE`` and hands the values to
+        :meth:`with_options`: Trivia's ``--questions FILE`` names staff's own question bank.
+        """
+        return ()
+
+    def with_options(self, values: Mapping[str, str]) -> "Activity[ObsT]":
+        """The activity set up with the values of :meth:`options` given, by option name.
+
+        Values come as typed; a bad one is one :class:`FacilitatorError` naming the option.
+        An empty mapping leaves the activity as it is; the default, for an activity without
+        options, refuses any.
+        """
+        if values:
+            raise FacilitatorError(
+                f"activity {self.name!r} takes no options, got {', '.join(sorted(values))}"
+            )
+        return self
 
     def perception(self) -> "Perception[ObsT] | None":
         """The activity's perception hooks for real sensors (see :mod:`facilitator.perception`),

@@ -23,9 +23,10 @@ from typing import TYPE_CHECKING
 import pluggy
 
 from facilitator import hookimpl
-from facilitator.activity import Activity
 
 if TYPE_CHECKING:
+    # Types only: building the command line (``facilitator --help``) loads no data model.
+    from facilitator.activity import Activity
     from facilitator.cli.commands import CommandModule
     from facilitator.robot import RobotFactory
     from facilitator.tui.widgets.panel import ActivityPanel
@@ -46,7 +47,7 @@ __all__ = [
 ]
 
 #: ``register(activity)``: supply one activity.
-RegisterActivity = Callable[[Activity], None]
+RegisterActivity = Callable[["Activity"], None]
 #: ``register(name, factory)``: supply one robot backend.
 RegisterRobotBackend = Callable[[str, "RobotFactory"], None]
 #: ``register(module)``: supply one sub-command.

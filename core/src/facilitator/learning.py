@@ -13,6 +13,7 @@ Two tree inducers sit behind one learner, both with scikit-learn estimator conve
 docs/learning.md compares them on the paper's experiments and says why C4.5 is the default.
 """
 
+import math
 from collections.abc import Sequence
 from typing import Literal
 
@@ -26,7 +27,7 @@ from facilitator.activity import Activity
 from facilitator.c45 import C45, KNOWN
 from facilitator.errors import FacilitatorError
 from facilitator.explain import Rule, tree_rules
-from facilitator.features import FeatureSpec
+from facilitator.features import FeatureSpec, StateExtractor
 from facilitator.models import Step, Trajectory
 from facilitator.policy import Policy, PolicyDocument, TrainingSummary
 from facilitator.tree import LEAF, Tree, raise_thin_splits, summarise_leaves
@@ -67,7 +68,7 @@ class DecisionTreeLearner(BaseEstimator):
         steps = _checked_steps(trajectories, activity)
         extractor = activity.extractor()
         repertoire = activity.repertoire()
-        rows = [extractor.extract(s.observation) for s in steps]
+        rows = _feature_rows(trajectories, extractor)
         labels = [s.command.behavior for s in steps]
         behavior_tree = self._fit_tree(rows, labels, extractor.features)
         target_trees: dict[str, Tree] = {}
@@ -145,6 +146,38 @@ class DecisionTreeLearner(BaseEstimator):
             self.min_count_support,
         )
         return summarise_leaves(*nodes, [str(c) for c in fitted.classes_], rows, labels)
+
+
+def _feature_rows(
+    trajectories: Sequence[Trajectory], extractor: StateExtractor
+) -> list[list[float]]:
+    """The activity features of every step, in order; one line for a value no tree can use.
+
+    The models bound what a file may hold, but an extractor may still make a number too
+    large for a float, or an infinite one, from what it reads; a threshold beside it would be
+    infinite too, and the policy could not be saved.
+    """
+    rows = []
+    for trajectory in trajectories:
+        where = (
+            f"the demonstration by {trajectory.header.demonstrator} (seed {trajectory.header.seed})"
+        )
+        for step in trajectory.steps:
+            try:
+                row = extractor.extract(step.observation)
+            except OverflowError:
+                raise FacilitatorError(
+                    f"{where}, step {step.index}: a number too large to be a feature; "
+                    "check the trajectory file"
+                ) from None
+            for spec, value in zip(extractor.features, row, strict=False):
+                if math.isinf(value):
+                    raise FacilitatorError(
+                        f"{where}, step {step.index}: feature {spec.name} is {value}; a feature "
+                        "is a finite number or missing"
+                    )
+            rows.append(row)
+    return rows
 
 
 def _checked_steps(trajectories: Sequence[Trajectory], activity: Activity) -> list[Step]:

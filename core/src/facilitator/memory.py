@@ -18,7 +18,7 @@ from typing import Generic, Literal
 from pydantic import Field
 
 from facilitator.models import Command, FrozenModel, Observation, ObsT
-from facilitator.perception import Frame, Perception, RequestReading, StateReader, StateReading
+from facilitator.perception import Perception, RequestReading, StateReading
 
 
 class NavigationGoal(FrozenModel):
@@ -52,8 +52,11 @@ class RobotMemory(ABC, Generic[ObsT]):
 
     ``start`` opens a game from the session's seed (a robot draws its own calls reproducibly
     from it); ``perform`` works out one command before the drivers carry it out; ``sense``
-    folds perception's readings into the observation after the behavior has finished. ``ObsT``
-    is the activity's observation type: ``class BingoMemory(RobotMemory[BingoObservation])``.
+    folds perception's readings into the observation after the behavior has finished. The
+    readings are taken with the observation the memory built (the activity's reader gets it,
+    see :class:`facilitator.perception.StateReader`), so what the robot did decides how its
+    camera's view is judged. ``ObsT`` is the activity's observation type:
+    ``class BingoMemory(RobotMemory[BingoObservation])``.
     """
 
     @abstractmethod
@@ -78,10 +81,6 @@ class RobotMemory(ABC, Generic[ObsT]):
         Raises :class:`facilitator.errors.FacilitatorError` for a command the activity does
         not know, or one aimed at nobody or at a player who is not there.
         """
-
-    def read_states(self, reader: StateReader, frame: Frame, observation: ObsT) -> StateReading:
-        """Read the players' materials in ``frame``; an activity passes what its reader needs."""
-        return reader.read(frame)
 
     def sense(
         self,

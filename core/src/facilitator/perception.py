@@ -4,8 +4,11 @@ An activity that can run on a real robot returns a :class:`Perception` from
 ``Activity.perception()``. Its hooks cover what the paper's robot senses:
 
 - **printed materials** the players use (cards, sheets), rendered for printing with whatever
-  identifiers and fiducials the activity's reader needs;
-- **user activity states**, read from a camera frame by a :class:`StateReader`;
+  identifiers and fiducials the activity's reader needs, and recognised again in a folder so
+  that one session's materials are never mixed with another's;
+- **user activity states**, read from a camera frame by a :class:`StateReader`, which is told
+  what the game knows so far (the activity's observation: for a game of calls, the numbers
+  called, which decide whether a mark is right);
 - **assistance requests**, found in an IR frame by a :class:`RequestDetector` and tied to seats;
 - **player identity**: the printed material and the seat identify a player; an
   :class:`IdentityRecognizer` (a face recognizer, say) can be plugged in where one exists.
@@ -14,18 +17,24 @@ Readings are frozen models, so they print as JSON and compare in tests, and
 :meth:`Perception.observe` folds them into the same observation the simulator produces, so a
 policy learned in simulation decides from camera input unchanged. Frames are ``numpy`` arrays
 as OpenCV gives them; this module itself needs no image library.
+
+``facilitator perceive`` gives the reader the session's starting observation; an activity whose
+reader needs more of the game (what was called, say) declares options for it
+(:class:`facilitator.options.ActivityOption`), which that command offers, and folds their
+values into the observation (:meth:`Perception.observation_from_options`).
 """
 
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Generic, Protocol, runtime_checkable
+from typing import Any, Generic, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 from pydantic import Field, SerializeAsAny
 
 from facilitator.errors import FacilitatorError
-from facilitator.models import OCCLUDED, FrozenModel, ObsT, WorldState
+from facilitator.models import OCCLUDED, FrozenModel, Observation, ObsT, WorldState
+from facilitator.options import ActivityOption
 
 #: A camera frame: ``uint8`` of shape (height, width, 3) in BGR order; an IR frame may also be
 #: (height, width).
@@ -57,16 +66,16 @@ def check_frame(frame: object, *, what: str = "camera frame", grey: bool = False
 # --- readings -------------------------------------------------------------------------------
 
 
-class CardReading(FrozenModel):
-    """The user activity state read from one player's printed material.
+class MaterialReading(FrozenModel):
+    """The user activity state read from one piece of a player's printed material.
 
-    ``card_id`` names the material (and so, through the session, its player).
-    ``user_activity_state`` is one of the activity's states, or ``occluded`` when the material
-    was seen but could not be read; then ``reason`` says why. Activities subclass this to add
-    what they read (the marked numbers of a Bingo card, say).
+    ``material_id`` names the piece (and so, through :meth:`Perception.material_owner`, its
+    player). ``user_activity_state`` is one of the activity's states, or ``occluded`` when the
+    material was seen but could not be read; then ``reason`` says why. Activities subclass this
+    to add what they read (the marked numbers of a card, the letter shown, say).
     """
 
-    card_id: str
+    material_id: str
     user_activity_state: str
     reason: str | None = None
 
@@ -77,13 +86,13 @@ class CardReading(FrozenModel):
 
 
 class StateReading(FrozenModel):
-    """Everything read from one camera frame: one entry per material found, in id order."""
+    """Everything read from one camera frame: one entry per piece of material found."""
 
-    cards: tuple[SerializeAsAny[CardReading], ...] = ()
+    materials: tuple[SerializeAsAny[MaterialReading], ...] = ()
 
-    def card(self, card_id: str) -> CardReading | None:
-        """The reading of ``card_id``, or None if it was not found in the frame."""
-        return next((c for c in self.cards if c.card_id == card_id), None)
+    def material(self, material_id: str) -> MaterialReading | None:
+        """The reading of ``material_id``, or None if it was not found in the frame."""
+        return next((m for m in self.materials if m.material_id == material_id), None)
 
 
 class AssistanceRequest(FrozenModel):
@@ -115,13 +124,21 @@ class IdentityMatch(FrozenModel):
 
 # --- the hooks ------------------------------------------------------------------------------
 
+#: The observation type a reader takes: a reader of any observation reads an activity's own too.
+ObsContra = TypeVar("ObsContra", bound=Observation, contravariant=True)
+
 
 @runtime_checkable
-class StateReader(Protocol):
+class StateReader(Protocol[ObsContra]):
     """Reads user activity states from camera frames, for one session's materials."""
 
-    def read(self, frame: Frame, *, called: Sequence[int] = ()) -> StateReading:
-        """Every material found in ``frame``; ``called`` is what the robot has called so far."""
+    def read(self, frame: Frame, observation: ObsContra | None = None) -> StateReading:
+        """Every piece of material found in ``frame``.
+
+        ``observation`` is what the game knows so far (the robot's own calls, for one); a
+        state that depends on it (a mark on a number not yet called is wrong) is read against
+        it. Without it the reader assumes the game has just started.
+        """
         ...
 
 
@@ -177,12 +194,42 @@ class Perception(ABC, Generic[ObsT]):
         """
 
     @abstractmethod
+    def materials_in(self, folder: Path) -> tuple[Path, ...]:
+        """The files in ``folder`` this activity recognises as its materials, of any session.
+
+        Every file :meth:`render_materials` writes is among them. ``facilitator materials``
+        refuses a folder that already holds some, and with ``--force`` deletes those the new
+        session does not overwrite, so that no card of an earlier, larger session is left to be
+        taken for one of this session's. An activity that prints nothing returns ``()``; a
+        folder that does not exist holds none.
+        """
+
+    @abstractmethod
     def load_frame(self, path: Path, *, ir: bool = False) -> Frame:
         """An image file as a frame the readers take; a bad file is one clear error."""
 
     @abstractmethod
-    def state_reader(self, *, materials: Path | None = None, seed: int = 0) -> StateReader:
+    def state_reader(self, *, materials: Path | None = None, seed: int = 0) -> StateReader[ObsT]:
         """A reader for the session whose materials are in ``materials`` (or dealt from seed)."""
+
+    def reader_options(self) -> tuple[ActivityOption, ...]:
+        """The options ``facilitator perceive`` offers for this activity's reader (none).
+
+        An activity whose reader judges states against what the game knows declares here how
+        to give that on the command line, and folds the values in
+        :meth:`observation_from_options`.
+        """
+        return ()
+
+    def observation_from_options(self, values: Mapping[str, str], observation: ObsT) -> ObsT:
+        """``observation`` with the values of :meth:`reader_options` folded in.
+
+        ``values`` maps the name of each option given to its text as typed; options not given
+        are absent, so an empty mapping leaves the observation as it is. A bad value is one
+        :class:`~facilitator.errors.FacilitatorError` naming the option. The default, for an
+        activity without options, returns ``observation`` unchanged.
+        """
+        return observation
 
     @abstractmethod
     def request_detector(
@@ -206,8 +253,8 @@ class Perception(ABC, Generic[ObsT]):
         return None
 
     @abstractmethod
-    def card_owner(self, card_id: str, observation: ObsT) -> str | None:
-        """The id of the user in ``observation`` who holds ``card_id``, or None."""
+    def material_owner(self, material_id: str, observation: ObsT) -> str | None:
+        """The id of the user in ``observation`` who holds ``material_id``, or None."""
 
     def observe(
         self,
@@ -222,12 +269,12 @@ class Perception(ABC, Generic[ObsT]):
         ``occluded`` where it was not read. With ``requests``, a user asks for help exactly when
         their seat does; a request already waiting keeps its start step, a new one starts now.
         """
-        read: dict[str, CardReading] = {}
+        read: dict[str, MaterialReading] = {}
         if states is not None:
-            for card in states.cards:
-                owner = self.card_owner(card.card_id, observation)
+            for found in states.materials:
+                owner = self.material_owner(found.material_id, observation)
                 if owner is not None:
-                    read[owner] = card
+                    read[owner] = found
         users = []
         for user in observation.users:
             update: dict[str, object] = {}
@@ -245,8 +292,16 @@ class Perception(ABC, Generic[ObsT]):
 
 def perception_of(activity: object) -> Perception[Any]:
     """The perception hooks of ``activity``, or one clear error if it has none."""
-    hooks = activity.perception() if hasattr(activity, "perception") else None
     name = getattr(activity, "name", type(activity).__name__)
+    try:
+        hooks = activity.perception() if hasattr(activity, "perception") else None
+    except FacilitatorError:
+        raise
+    except Exception as exc:  # a plugin's bug is its failure, reported in one line
+        raise FacilitatorError(
+            f"activity {name!r} failed to give its perception hooks "
+            f"({type(exc).__name__}: {exc}); its plugin must be fixed or reinstalled"
+        ) from None
     if hooks is None:
         raise FacilitatorError(
             f"activity {name!r} has no perception hooks, so it cannot read cameras or print "

@@ -12,8 +12,11 @@ the spec does not name. Its failure names the plugin and the offending hook, and
 hooks are used, so that a misspelling shows instead of half a plugin working.
 """
 
+from __future__ import annotations
+
 import difflib
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib.metadata import entry_points
 from typing import TYPE_CHECKING
@@ -21,11 +24,11 @@ from typing import TYPE_CHECKING
 import pluggy
 
 from facilitator import builtin, hookspecs
-from facilitator.activity import Activity
 from facilitator.errors import FacilitatorError, UnknownActivityError
 from facilitator.hookspecs import PanelFactory
 
 if TYPE_CHECKING:
+    from facilitator.activity import Activity
     from facilitator.cli.commands import CommandModule
     from facilitator.robot import RobotFactory
 
@@ -38,7 +41,7 @@ class BackendEntry:
     """A registered robot backend: its factory and the plugin that supplies it."""
 
     name: str
-    factory: "RobotFactory"
+    factory: RobotFactory
     plugin: str
 
     @property
@@ -74,6 +77,8 @@ class PluginHost:
         self._panel_failures: list[PluginFailure] = []
         self._command_failures: list[PluginFailure] = []
         self._activities: dict[str, Activity] | None = None
+        #: The activities as registered, by name, of those :meth:`configure` replaced.
+        self._installed: dict[str, Activity] = {}
         self._backends: dict[str, BackendEntry] | None = None
         self._commands: list[CommandModule] | None = None
         self._panels: dict[str, PanelFactory] | None = None
@@ -86,6 +91,7 @@ class PluginHost:
         """
         self._add(plugin, name)
         self._activities = None
+        self._installed = {}
         self._backends = None
         self._panels = None
         self._commands = None
@@ -183,8 +189,11 @@ class PluginHost:
             found: dict[str, Activity] = {}
             failed: list[PluginFailure] = []
 
+            # The contract loads with the plugins, not with the command line.
+            from facilitator.activity import Activity as Contract
+
             def register(activity: Activity) -> None:
-                if not isinstance(activity, Activity):
+                if not isinstance(activity, Contract):
                     raise TypeError(f"{activity!r} is not a facilitator Activity")
                 if activity.name in found:
                     raise FacilitatorError(
@@ -219,6 +228,24 @@ class PluginHost:
             "install its plugin or run 'facilitator activities'"
         )
 
+    def configure(self, name: str, values: Mapping[str, str]) -> Activity:
+        """Set activity ``name`` up with its option ``values``, until configured again.
+
+        Every later :meth:`activity` and :meth:`activities` gives the configured activity
+        (``Activity.with_options``), so whatever a command starts (the teaching app, a robot
+        session) plays with the options staff gave. No values give the installed activity
+        back, as it was registered.
+        """
+        installed = self._installed.get(name) or self.activity(name)
+        configured = installed.with_options(values) if values else installed
+        assert self._activities is not None  # loaded by activity() above
+        if configured is installed:
+            self._installed.pop(name, None)
+        else:
+            self._installed[name] = installed
+        self._activities[name] = configured
+        return configured
+
     def robot_backends(self) -> dict[str, BackendEntry]:
         """Robot backends registered by plugins (the simulator built in), by name."""
         self._ensure_loaded()
@@ -251,7 +278,7 @@ class PluginHost:
             f"unknown robot {name!r} (installed: {known}){hint}; run 'facilitator robots'"
         )
 
-    def commands(self) -> list["CommandModule"]:
+    def commands(self) -> list[CommandModule]:
         """Sub-command modules plugins add to the command line."""
         self._ensure_loaded()
         if self._commands is None:
@@ -297,7 +324,7 @@ class _BackendRegistry:
         self.taken = taken
         self.entries: dict[str, BackendEntry] = {}
 
-    def register(self, name: str, factory: "RobotFactory") -> None:
+    def register(self, name: str, factory: RobotFactory) -> None:
         if not callable(factory):
             raise TypeError(f"the robot backend {name!r} is not callable")
         owner = self.taken.get(name) or self.entries.get(name)

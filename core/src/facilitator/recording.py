@@ -15,10 +15,12 @@ observation class and reports a bad line as ``<path>:<line>: <field path>: <mess
 """
 
 import contextlib
+import errno
 import functools
+import hashlib
 import json
 import os
-import secrets
+import stat
 import warnings
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -30,9 +32,11 @@ from pydantic import Field, TypeAdapter, ValidationError, create_model
 
 from facilitator.errors import DataFileError, FacilitatorError, UnknownActivityError
 from facilitator.jsonio import (
+    OutputExistsError,
+    atomic_write_bytes,
     atomic_write_text,
+    check_depth,
     describe_validation_error,
-    fsync_folder,
     json_error_position,
     read_bytes,
 )
@@ -190,14 +194,23 @@ def _observation_type_of(path: Path, header: TrajectoryHeader) -> type[Observati
         raise UnknownActivityError(f"{path}: {exc}") from None
 
 
-def _read_contents(path: Path, observation_type: type[Observation] | None) -> _Contents:
-    """Validate the whole file line by line; a cut-short last line is noted, not an error."""
+def _read_contents(
+    path: Path, observation_type: type[Observation] | None, data: bytes | None = None
+) -> _Contents:
+    """Validate the whole file line by line; a cut-short last line is noted, not an error.
+
+    ``data`` is the file's content when the caller has read it already.
+    """
     path = Path(path)
-    lines = [
-        line for line in _split_lines(read_bytes(path, "a trajectory file")) if line[1].strip()
-    ]
+    if data is None:
+        data = read_bytes(path, "a trajectory file")
+    lines = [line for line in _split_lines(data) if line[1].strip()]
     if not lines:
         raise DataFileError(f"{path}: empty file; a trajectory file starts with its header line")
+    # No line facilitator writes nests deeply: a deep one is refused before any parser
+    # recurses into it, the last line too (a crash cuts a line short, it does not nest it).
+    for number, text, _, _ in lines:
+        check_depth(f"{path}:{number}", text, "a trajectory file")
     number, text, end, terminated = lines[0]
     if not terminated and json_error_position(text) is not None:
         raise DataFileError(
@@ -274,14 +287,17 @@ def load_trajectory(path: Path, observation_type: type[Observation] | None = Non
     file without its end line loads with ``complete=False``. Any other problem raises one
     ``DataFileError`` line naming the file, the line and the field.
     """
-    path = Path(path)
-    contents = _read_contents(path, observation_type)
+    return _trajectory(Path(path), _read_contents(Path(path), observation_type))
+
+
+def _trajectory(path: Path, contents: _Contents) -> Trajectory:
+    """The trajectory ``contents`` hold, warning of a last line cut short."""
     if contents.cut_line is not None:
         warnings.warn(
             f"{path}:{contents.cut_line}: last line cut short (the recording stopped while "
             f"writing it); loaded the {len(contents.steps)} steps before it",
             TruncatedTrajectoryWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
     return Trajectory(
         header=contents.header, steps=tuple(contents.steps), complete=contents.complete
@@ -291,7 +307,11 @@ def load_trajectory(path: Path, observation_type: type[Observation] | None = Non
 def load_trajectories(
     paths: Iterable[Path], observation_type: type[Observation] | None = None
 ) -> list[Trajectory]:
-    """Load several trajectory files; a folder stands for its ``*.jsonl`` files, by name."""
+    """Load several trajectory files; a folder stands for its ``*.jsonl`` files, by name.
+
+    A demonstration is learned from once: a file given twice (by two names, or inside a
+    folder also given) or two files with the same content are one ``DataFileError`` line.
+    """
     found: list[Path] = []
     for path in map(Path, paths):
         if path.is_dir():
@@ -303,7 +323,23 @@ def load_trajectories(
             found.extend(inside)
         else:
             found.append(path)
-    return [load_trajectory(path, observation_type) for path in found]
+    loaded: list[Trajectory] = []
+    by_place: dict[Path, Path] = {}
+    by_content: dict[str, Path] = {}
+    for path in found:
+        data = read_bytes(path, "a trajectory file")
+        place, digest = path.resolve(), hashlib.sha256(data).hexdigest()
+        first = by_place.get(place) or by_content.get(digest)
+        if first is not None:
+            why = (
+                f"given twice (the same file as {first})"
+                if place in by_place
+                else f"the same demonstration as {first} (the files are identical)"
+            )
+            raise DataFileError(f"{path}: {why}; give each demonstration once, or it counts twice")
+        by_place[place], by_content[digest] = path, path
+        loaded.append(_trajectory(path, _read_contents(path, observation_type, data)))
+    return loaded
 
 
 # --- writing --------------------------------------------------------------------------------
@@ -352,18 +388,20 @@ class TrajectoryWriter:
     # -- opening
 
     @classmethod
-    def create(cls, path: Path, header: TrajectoryHeader) -> Self:
-        """Start a new trajectory file holding ``header``; an existing file is never touched."""
+    def create(cls, path: Path, header: TrajectoryHeader, *, overwrite: bool = False) -> Self:
+        """Start a new trajectory file holding ``header``.
+
+        An existing file is never touched unless ``overwrite`` (``--force``), and what is not a
+        regular file (a link, a device, a folder) never is. The file appears whole, header
+        included, as :func:`~facilitator.jsonio.atomic_write_bytes` writes it.
+        """
         path = Path(path)
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            _create_with(path, _line(header))
-        except FileExistsError:
+            atomic_write_bytes(path, _line(header), overwrite=overwrite)
+        except OutputExistsError:
             raise DataFileError(
                 f"{path}: already exists; choose another file name for the new demonstration"
             ) from None
-        except OSError as exc:
-            raise DataFileError(f"{path}: cannot create ({exc.strerror or exc})") from None
         return cls(path, header, _open_locked(path), [], None)
 
     @classmethod
@@ -525,43 +563,29 @@ def _write_all(fd: int, data: bytes) -> None:
         view = view[os.write(fd, view) :]
 
 
-def _create_with(path: Path, first_line: bytes) -> None:
-    """Create ``path`` holding ``first_line``, failing with FileExistsError if it exists.
-
-    The line goes to a temporary file that is then linked in, so the new file is never seen
-    without its header, not even after a crash.
-    """
-    temp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-    fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-    try:
-        with open(fd, "wb") as handle:
-            handle.write(first_line)
-            handle.flush()
-            os.fsync(handle.fileno())
-        try:
-            os.link(temp, path)
-        except FileExistsError:
-            raise
-        except OSError:  # no hard links here: an exclusive create is the next best thing
-            with open(path, "xb") as handle:
-                handle.write(first_line)
-                handle.flush()
-                os.fsync(handle.fileno())
-    finally:
-        with contextlib.suppress(OSError):
-            temp.unlink()
-    fsync_folder(path.parent)
+#: Flags that keep opening for writing from following a link or waiting on a FIFO (POSIX).
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
+_NONBLOCK = getattr(os, "O_NONBLOCK", 0)
 
 
 def _open_locked(path: Path) -> Any:
-    """Open ``path`` for appending and take an exclusive lock on it."""
+    """Open ``path`` for appending and take an exclusive lock on it; a regular file only."""
     try:
-        # No O_CREAT: resuming must not make an empty file where none was.
-        handle = os.fdopen(os.open(path, os.O_WRONLY | os.O_APPEND), "ab", buffering=0)
+        # No O_CREAT: resuming must not make an empty file where none was. A link is not
+        # followed, and a FIFO without a reader fails at once instead of blocking.
+        fd = os.open(path, os.O_WRONLY | os.O_APPEND | _NOFOLLOW | _NONBLOCK)
     except FileNotFoundError:
         raise DataFileError(f"{path}: not found; give the path of a trajectory file") from None
     except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise DataFileError(
+                f"{path}: is a symbolic link; give the path of the trajectory file itself"
+            ) from None
         raise DataFileError(f"{path}: cannot open for writing ({exc.strerror or exc})") from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise DataFileError(f"{path}: is not a regular file; give the path of a trajectory file")
+    handle = os.fdopen(fd, "ab", buffering=0)
     if fcntl is not None:
         try:
             fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)

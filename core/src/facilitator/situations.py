@@ -12,10 +12,17 @@ that order for :meth:`SituationTable.table_rows` without changing which situatio
 
 Predicates and target pickers decide only from the observation, as the activity contract
 asks, so a learned policy can match the table exactly.
+
+What staff are told about the table comes from it too: each situation says in plain words
+when it holds (``description``), and the table lists the quantities its predicates read
+(:class:`Quantity`, such as the numbers called since the last joke), so the teaching app can
+show them beside the game while staff teach — the robot is never judged on a rule staff
+cannot see. :meth:`SituationTable.replacing` gives a table with one situation changed, for a
+teacher whose own style differs from the instructed one.
 """
 
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Final, Generic, TypeVar
 
 from facilitator.activity import StateLabel, TableRow
@@ -92,7 +99,9 @@ class Situation(Generic[ObsT]):
 
     ``name`` identifies the situation in the table (and orders the printed rows);
     ``when`` is the predicate over the observation; ``label`` and ``behavior`` are the
-    row's columns; ``target`` picks whom the behavior is aimed at.
+    row's columns; ``target`` picks whom the behavior is aimed at. ``description`` says when
+    the situation holds in words staff use ("a player who asked for help is beside the robot
+    and their card shows bingo"); left out, the situation's name stands in.
     """
 
     name: str
@@ -100,6 +109,12 @@ class Situation(Generic[ObsT]):
     label: StateLabel
     behavior: str
     target: Target[ObsT] = field(default=NO_TARGET)
+    description: str = ""
+
+    @property
+    def said(self) -> str:
+        """When the situation holds, in words: its description, else its name."""
+        return self.description or self.name.replace("_", " ")
 
     @property
     def row(self) -> TableRow:
@@ -111,19 +126,57 @@ class Situation(Generic[ObsT]):
         return Command(behavior=self.behavior, target=self.target(observation))
 
 
+@dataclass(frozen=True, slots=True)
+class Reading:
+    """A quantity the instructed rules read, as staff see it: ``label`` and its ``value``.
+
+    ``value`` is already in words ("7 of 15"); ``due`` is True when the quantity is what
+    makes a situation hold now (15 of 15: a joke is due).
+    """
+
+    label: str
+    value: str
+    due: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class Quantity(Generic[ObsContra]):
+    """A quantity an instructed rule depends on, read from the observation.
+
+    ``read`` gives the value in words; ``due``, if given, says whether the value makes its
+    situation hold. Bingo lists the numbers called since the last joke ("7 of 15"), Trivia
+    the time left to answer.
+    """
+
+    label: str
+    read: Callable[[ObsContra], str]
+    due: Callable[[ObsContra], bool] | None = None
+
+    def reading(self, observation: ObsContra) -> Reading:
+        """The quantity's value in ``observation``."""
+        due = self.due is not None and self.due(observation)
+        return Reading(self.label, self.read(observation), due)
+
+
 class SituationTable(Generic[ObsT]):
     """An activity's situations in priority order; the first that holds decides.
 
     Checked when built: names are unique, no two situations share a label (Table I would
     give one situation two rows), and ``display_order``, if given, names every situation
-    exactly once.
+    exactly once. ``quantities`` are what the situations' predicates count or measure, for
+    staff to see while they teach.
     """
 
     def __init__(
-        self, situations: Sequence[Situation[ObsT]], *, display_order: Sequence[str] = ()
+        self,
+        situations: Sequence[Situation[ObsT]],
+        *,
+        display_order: Sequence[str] = (),
+        quantities: Sequence[Quantity[ObsT]] = (),
     ) -> None:
         """Hold ``situations``, matched in the order given; rows print in ``display_order``."""
         self.situations: tuple[Situation[ObsT], ...] = tuple(situations)
+        self.quantities: tuple[Quantity[ObsT], ...] = tuple(quantities)
         if not self.situations:
             raise FacilitatorError("a situation table needs at least one situation")
         names = [s.name for s in self.situations]
@@ -138,6 +191,7 @@ class SituationTable(Generic[ObsT]):
                 f"missing: {', '.join(missing) or 'none'}, unknown: {', '.join(unknown) or 'none'}"
             )
         by_name = {s.name: s for s in self.situations}
+        self.display_order: tuple[str, ...] = order
         self._rows = tuple(by_name[n].row for n in order)
 
     def situation(self, observation: ObsT) -> Situation[ObsT]:
@@ -165,6 +219,47 @@ class SituationTable(Generic[ObsT]):
     def table_rows(self) -> tuple[TableRow, ...]:
         """Every row of Table I, in display order."""
         return self._rows
+
+    def in_display_order(self) -> tuple[Situation[ObsT], ...]:
+        """The situations in the order a game meets them (the order the rows print in)."""
+        by_name = {s.name: s for s in self.situations}
+        return tuple(by_name[n] for n in self.display_order)
+
+    def readings(self, observation: ObsT) -> tuple[Reading, ...]:
+        """The value of every quantity the situations read, in ``observation``."""
+        return tuple(q.reading(observation) for q in self.quantities)
+
+    def replacing(
+        self,
+        name: str,
+        *,
+        when: Callable[[ObsT], bool] | None = None,
+        description: str | None = None,
+        quantities: Sequence[Quantity[ObsT]] | None = None,
+    ) -> "SituationTable[ObsT]":
+        """This table with situation ``name`` holding ``when`` (and said as ``description``).
+
+        A teacher's own style is the instructed rules with one situation changed: jokes at
+        another rhythm are the joke situation with another predicate. The display order stays;
+        the quantities stay unless ``quantities`` is given.
+        """
+        if name not in {s.name for s in self.situations}:
+            raise FacilitatorError(f"the table has no situation {name!r}")
+        situations = [
+            replace(
+                s,
+                when=s.when if when is None else when,
+                description=s.description if description is None else description,
+            )
+            if s.name == name
+            else s
+            for s in self.situations
+        ]
+        return SituationTable(
+            situations,
+            display_order=self.display_order,
+            quantities=self.quantities if quantities is None else quantities,
+        )
 
     def never_held(self, observations: Iterable[ObsT]) -> tuple[Situation[ObsT], ...]:
         """The situations that decided none of ``observations``, in table order.

@@ -10,8 +10,10 @@ It reports every problem it finds at once, so a plugin author sees the whole lis
 import math
 import numbers
 import re
+import tempfile
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from pydantic import ValidationError
 
@@ -20,6 +22,7 @@ from facilitator.errors import FacilitatorError
 from facilitator.features import FeatureSpec, StateExtractor
 from facilitator.interaction import Episode
 from facilitator.jsonio import describe_validation_error
+from facilitator.limits import MAX_PLAYERS
 from facilitator.models import Command, Observation, Repertoire, WorldState
 
 _NAME = re.compile(r"^[a-z][a-z0-9_]*$")
@@ -93,8 +96,9 @@ def check_activity(
     """Check ``activity`` against the activity contract; raise if anything is wrong.
 
     Plays ``games`` ordinary games and ``games`` coverage games from ``seed`` on, replays the
-    first to check determinism, and plays one game with 1 and one with 8 players; a game must
-    end within ``max_steps`` commands. Raises :class:`ActivityCheckError` listing every problem.
+    first to check determinism, and plays one game with 1 player and one with ``max_players``;
+    a game must end within ``max_steps`` commands. Raises :class:`ActivityCheckError` listing
+    every problem.
     """
     problems = _Problems()
     name = str(getattr(activity, "name", "?"))
@@ -107,8 +111,37 @@ def check_activity(
         activity.observation_type, Observation
     ):
         _check_games(context, seed=seed, games=max(games, 1))
+    _check_materials(activity, problems, seed=seed)
     if problems.messages():
         raise ActivityCheckError(name, problems.messages())
+
+
+def _check_materials(activity: Activity, problems: _Problems, *, seed: int) -> None:
+    """An activity's printed materials are all files it recognises as its own.
+
+    ``facilitator materials`` refuses a folder holding what ``materials_in`` lists, and with
+    ``--force`` deletes it; a written file missing from that list would be left behind, to be
+    taken for the next session's.
+    """
+    hooks = activity.perception()
+    if hooks is None:
+        return
+    with tempfile.TemporaryDirectory() as temp:
+        folder = Path(temp)
+        try:
+            written = hooks.render_materials(folder, seed=seed, players=activity.default_players)
+            known = set(hooks.materials_in(folder))
+        except Exception as exc:  # the check reports any failure, as a problem
+            problems.raised("materials", "printed materials", "render_materials", exc)
+            return
+        every = {path for path in folder.rglob("*") if path.is_file()}
+        missing = sorted(p.name for p in every | set(written) if p not in known)
+        if missing:
+            problems.add(
+                "materials",
+                "materials_in does not list materials that render_materials writes: "
+                + ", ".join(missing),
+            )
 
 
 # --- what the activity declares --------------------------------------------------------------
@@ -131,8 +164,15 @@ def _check_identity(activity: Activity, problems: _Problems) -> None:
     if not (isinstance(obs_type, type) and issubclass(obs_type, Observation)):
         problems.add("observation_type", f"observation_type {obs_type!r} is no Observation class")
     players = getattr(activity, "default_players", None)
-    if not isinstance(players, int) or players < 1:
-        problems.add("default_players", f"default_players {players!r} must be a whole number ≥ 1")
+    most = getattr(activity, "max_players", None)
+    if not isinstance(most, int) or not 1 <= most <= MAX_PLAYERS:
+        problems.add(
+            "max_players", f"max_players {most!r} must be a whole number 1 to {MAX_PLAYERS}"
+        )
+    elif not isinstance(players, int) or not 1 <= players <= most:
+        problems.add(
+            "default_players", f"default_players {players!r} must be a whole number 1 to {most}"
+        )
 
 
 def _check_repertoire(activity: Activity, problems: _Problems) -> Repertoire | None:
@@ -248,7 +288,9 @@ def _check_games(context: _Context, *, seed: int, games: int) -> None:
                 f"{game.where}: never reached table rows "
                 + "; ".join(sorted(_row_text(row) for row in missing)),
             )
-    for count in (1, 8):
+    # The smallest and the largest game the activity allows, as staff may set them up.
+    most = activity.max_players if isinstance(activity.max_players, int) else MAX_PLAYERS
+    for count in (1, most):
         _play(context, activity.simulator(), seed=seed, players=count)
 
 

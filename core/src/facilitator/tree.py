@@ -4,25 +4,40 @@ Each node is an index into parallel tuples. Leaves have ``feature == -1``. A mis
 value goes to the side ``missing_left`` names. Every leaf keeps, per class, how many
 demonstrated steps reached it, and per feature the range of values seen there, so a policy can
 say how well supported a decision is and whether an observation is new to it.
+
+A tree read from a file is checked whole before it is walked: every node is reached from the
+root exactly once (so a walk ends), leaves have no children, thresholds and ranges are finite
+and counts are whole numbers of steps.
 """
 
 import math
 from collections.abc import Sequence
-from typing import Self
+from typing import Annotated, Self
 
-from pydantic import model_validator
+from pydantic import Field, model_validator
 
+from facilitator.limits import MAX_COUNT
 from facilitator.models import FrozenModel
 
 LEAF = -1
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+#: How many demonstrated steps of a class reached a node.
+StepCount = Annotated[int, Field(ge=0, le=MAX_COUNT)]
 
 
 class FeatureRange(FrozenModel):
     """Values of one feature seen at a leaf: ``lo``..``hi`` (None if only missing was seen)."""
 
-    lo: float | None = None
-    hi: float | None = None
+    lo: Finite | None = None
+    hi: Finite | None = None
     missing: bool = False
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Self:
+        if self.lo is not None and self.hi is not None and self.lo > self.hi:
+            raise ValueError(f"range {self.lo}..{self.hi} runs backwards")
+        return self
 
     def covers(self, value: float) -> bool:
         """True if ``value`` lies within what was seen here."""
@@ -32,30 +47,83 @@ class FeatureRange(FrozenModel):
 
 
 class Tree(FrozenModel):
-    """A fitted decision tree over ``classes``."""
+    """A fitted decision tree over ``classes``; node 0 is the root.
+
+    Which features exist is the policy's to say: :meth:`check_features` checks the tree
+    against their number.
+    """
 
     classes: tuple[str, ...]
     feature: tuple[int, ...]
-    threshold: tuple[float, ...]
+    threshold: tuple[Finite, ...]
     left: tuple[int, ...]
     right: tuple[int, ...]
     missing_left: tuple[bool, ...]
-    counts: tuple[tuple[int, ...], ...]
+    counts: tuple[tuple[StepCount, ...], ...]
     ranges: tuple[tuple[FeatureRange, ...] | None, ...]
 
     @model_validator(mode="after")
     def _shape(self) -> Self:
         n = len(self.feature)
+        if not n:
+            raise ValueError("the tree has no nodes")
+        if not self.classes:
+            raise ValueError("the tree has no classes to decide between")
         for name in ("threshold", "left", "right", "missing_left", "counts", "ranges"):
             if len(getattr(self, name)) != n:
                 raise ValueError(f"tree has {n} nodes but {len(getattr(self, name))} {name}")
+        if "" in self.classes:
+            raise ValueError("classes: a class has an empty name")
+        twice = sorted({c for c in self.classes if self.classes.count(c) > 1})
+        if twice:
+            raise ValueError(f"classes: {twice[0]!r} is listed more than once")
         for node, cls_counts in enumerate(self.counts):
             if len(cls_counts) != len(self.classes):
                 raise ValueError(
                     f"node {node} has {len(cls_counts)} class counts "
                     f"for {len(self.classes)} classes"
                 )
+        self._check_links()
         return self
+
+    def _check_links(self) -> None:
+        """Every node reached from the root exactly once: no loop, no shared or stray node."""
+        n = len(self.feature)
+        reached = {0}
+        stack = [0]
+        while stack:
+            node = stack.pop()
+            f, children = self.feature[node], (self.left[node], self.right[node])
+            if f == LEAF:
+                if children != (LEAF, LEAF):
+                    raise ValueError(f"node {node} is a leaf but has children {list(children)}")
+                continue
+            if f < 0:
+                raise ValueError(f"node {node} splits on feature {f}; features count from 0")
+            for child in children:
+                if not 0 <= child < n:
+                    raise ValueError(f"node {node} links to node {child}; the tree has {n} nodes")
+                if child in reached:
+                    raise ValueError(
+                        f"node {node} links to node {child}, which is already in the tree "
+                        "(a loop, or a node with two parents)"
+                    )
+                reached.add(child)
+                stack.append(child)
+        if len(reached) != n:
+            stray = min(set(range(n)) - reached)
+            raise ValueError(f"node {stray} is not reached from the root (node 0)")
+
+    def check_features(self, count: int) -> None:
+        """``ValueError`` unless the tree splits on, and keeps ranges for, ``count`` features."""
+        for node, f in enumerate(self.feature):
+            if f >= count:
+                raise ValueError(f"node {node} splits on feature {f}, but there are {count}")
+        for node, ranges in enumerate(self.ranges):
+            if ranges is not None and len(ranges) != count:
+                raise ValueError(
+                    f"node {node} keeps ranges of {len(ranges)} features, but there are {count}"
+                )
 
     def leaf(self, x: Sequence[float]) -> int:
         """The leaf ``x`` falls into."""

@@ -25,6 +25,7 @@ import cv2
 import numpy as np
 
 from facilitator.errors import DataFileError, FacilitatorError
+from facilitator.imagefiles import decode_image
 from facilitator.jsonio import check_regular, read_bytes
 from facilitator.perception import Frame, FrameError, check_frame
 
@@ -277,9 +278,9 @@ def load_image(path: Path, *, ir: bool = False) -> Frame:
     path = Path(path)
     check_regular(path, "an image")
     data = read_bytes(path, "an image file")
-    image = (
-        cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED) if data else None
-    )
+    # A header claiming too many pixels is refused undecoded. Read from a camera's thread
+    # while a session runs: the C libraries' warnings are left to show.
+    image = decode_image(path, data, cv2.IMREAD_UNCHANGED, quiet=False) if data else None
     if image is None:
         raise DataFileError(f"{path}: not an image OpenCV can read; expected a PNG or JPEG file")
     if image.dtype != np.uint8:

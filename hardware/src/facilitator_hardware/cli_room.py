@@ -6,10 +6,9 @@ Enter to keep the layout's; the robot then stands in front of each measured seat
 """
 
 import argparse
-from pathlib import Path
 from typing import TYPE_CHECKING
 
-from facilitator.cli.common import add_activity
+from facilitator.cli.common import add_activity, file_path, whole_number
 from facilitator.errors import FacilitatorError
 
 if TYPE_CHECKING:  # the models load only when the command runs, keeping --help fast
@@ -29,10 +28,10 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     add_activity(parser)
     parser.add_argument(
-        "--players", type=int, default=None, help="players (default: the activity's)"
+        "--players", type=whole_number, default=None, help="players (default: the activity's)"
     )
     parser.add_argument(
-        "-o", "--output", type=Path, required=True, metavar="FILE", help="room file to write"
+        "-o", "--output", type=file_path, required=True, metavar="FILE", help="room file to write"
     )
     parser.add_argument("--force", action="store_true", help="replace an existing room file")
     parser.add_argument(
@@ -53,8 +52,11 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     """Build the room from the layout (and staff's answers) and write it."""
     from facilitator.cli.common import activity, players
+    from facilitator.jsonio import check_output
     from facilitator_hardware.room import room_from_layout, save_room
 
+    # A link or a device is refused before staff measure; replacing is save_room's to say.
+    check_output(args.output, overwrite=True)
     if not (0 < args.beside <= 5):
         raise FacilitatorError(
             f"--beside must be more than 0 and at most 5 metres, got {args.beside}"

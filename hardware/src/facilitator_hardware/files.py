@@ -1,8 +1,9 @@
 """The small JSON files a robot is set up with (room file, robot file): read and written safely.
 
 Reading refuses what is not a regular file, anything far larger than such a file, and JSON
-nested deeper than it would be, before parsing. Writing is atomic, and replaces an existing
-file only when asked (``--force``).
+nested deeper than it would be (:data:`MAX_DEPTH`), before parsing, as every JSON reader of
+:mod:`facilitator.jsonio` does. Writing is atomic, and replaces an existing file only when
+asked (``--force``).
 """
 
 import json
@@ -13,7 +14,10 @@ from typing import Any, Final
 from pydantic import BaseModel, TypeAdapter
 
 from facilitator.errors import DataFileError
-from facilitator.jsonio import atomic_write_text, parse_json_model, read_bytes
+from facilitator.jsonio import atomic_write_text, nesting_depth, parse_json_model, read_bytes
+
+# nesting_depth lives in the core now, with every other JSON reader; it is still found here.
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "load_file", "nesting_depth", "save_file"]
 
 #: A settings file is a few kilobytes; anything far larger is not one.
 MAX_BYTES: Final = 1 << 20
@@ -27,10 +31,7 @@ def load_file(path: Path, adapter: TypeAdapter[Any], what: str) -> Any:
     data = read_bytes(path, f"a {what} file")
     if len(data) > MAX_BYTES:
         raise DataFileError(f"{path}: {len(data)} bytes is too large for a {what} file")
-    depth = nesting_depth(data)
-    if depth > MAX_DEPTH:
-        raise DataFileError(f"{path}: nested {depth} deep; a {what} file nests at most {MAX_DEPTH}")
-    return parse_json_model(path, data, adapter, what)
+    return parse_json_model(path, data, adapter, what, max_depth=MAX_DEPTH)
 
 
 def save_file(path: Path, model: BaseModel, what: str, *, force: bool = False) -> None:
@@ -49,25 +50,3 @@ def save_file(path: Path, model: BaseModel, what: str, *, force: bool = False) -
             raise DataFileError(f"{path}: already exists; pass --force to replace it")
     text = json.dumps(model.model_dump(mode="json"), indent=2) + "\n"
     atomic_write_text(path, text, overwrite=force)
-
-
-def nesting_depth(data: bytes) -> int:
-    """How deep JSON arrays and objects nest in ``data`` (brackets inside strings ignored)."""
-    depth = deepest = 0
-    in_string = escaped = False
-    for byte in data:
-        if in_string:
-            if escaped:
-                escaped = False
-            elif byte == 0x5C:  # backslash
-                escaped = True
-            elif byte == 0x22:  # quote
-                in_string = False
-        elif byte == 0x22:
-            in_string = True
-        elif byte in (0x5B, 0x7B):  # [ {
-            depth += 1
-            deepest = max(deepest, depth)
-        elif byte in (0x5D, 0x7D):  # ] }
-            depth -= 1
-    return deepest

@@ -320,7 +320,8 @@ class SensedRobot:
 
     def _look(self, observation: Observation, requests: RequestReading) -> Observation:
         frame = self._frame(self.drivers.camera, "camera")
-        states = self.memory.read_states(self.reader, frame, observation)
+        # The reader judges what it sees against what the robot knows (the calls it made, say).
+        states = self.reader.read(frame, observation)
         return self.memory.sense(observation, self.perception, states=states, requests=requests)
 
     def _frame(self, camera: Camera, what: str) -> Frame:

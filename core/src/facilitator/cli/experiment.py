@@ -1,15 +1,25 @@
 """``facilitator experiment ACTIVITY --scenario 1|2|3``: the paper's experiments, reproduced."""
 
 import argparse
-from pathlib import Path
 from typing import TYPE_CHECKING
 
-from facilitator.cli.common import add_activity
+from facilitator.cli.activity_options import own_options
+from facilitator.cli.common import (
+    add_activity,
+    file_path,
+    positive_number,
+    seed_number,
+    whole_number,
+)
 
 if TYPE_CHECKING:
     from facilitator.experiments import Scenario1, Scenario2, Scenario3
 
 _DEFAULT_GAMES = {1: 6, 2: 3, 3: 20}
+
+
+#: The installed activities' own options (Trivia's ``--questions``) this command offers.
+ACTIVITY_OPTIONS = own_options
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -23,14 +33,14 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     add_activity(parser)
     parser.add_argument("--scenario", type=int, choices=(1, 2, 3), required=True)
-    parser.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+    parser.add_argument("--seed", type=seed_number, default=0, help="base seed (default 0)")
     parser.add_argument(
         "--games",
-        type=int,
+        type=positive_number,
         help="scenario 1: most demonstrations tried (6); scenario 2: games per demonstrator "
         "(3); scenario 3: games facilitated (20)",
     )
-    parser.add_argument("--players", type=int, help="players per game (activity default)")
+    parser.add_argument("--players", type=whole_number, help="players per game (activity default)")
     parser.add_argument(
         "--mistakes",
         type=float,
@@ -38,23 +48,28 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         metavar="RATE",
         help="scenario 1: share of demonstrated steps that are wrong (default 0)",
     )
-    parser.add_argument("--json", type=Path, metavar="FILE", help="also write the figures as JSON")
+    parser.add_argument(
+        "--json", type=file_path, metavar="FILE", help="also write the figures as JSON"
+    )
+    parser.add_argument("--force", action="store_true", help="replace an existing --json file")
     return parser
 
 
 def run(args: argparse.Namespace) -> int:
     """Run one scenario and print its figures."""
     from facilitator import experiments
-    from facilitator.cli.common import activity, players, positive, progress, write_json
+    from facilitator.cli.common import activity, check_output, players, progress, write_json
     from facilitator.errors import FacilitatorError
 
-    chosen = activity(args.activity)
+    chosen = activity(args.activity, args)
     count = players(args.players, chosen)
     if not 0.0 <= args.mistakes < 1.0:
         raise FacilitatorError(f"--mistakes must lie in [0, 1), got {args.mistakes}")
     if args.mistakes and args.scenario != 1:
         raise FacilitatorError("--mistakes applies to scenario 1 only")
-    games = positive(args.games or _DEFAULT_GAMES[args.scenario], "--games")
+    if args.json:
+        check_output(args.json, force=args.force)  # before the experiment, not after it
+    games = args.games if args.games is not None else _DEFAULT_GAMES[args.scenario]
     result: Scenario1 | Scenario2 | Scenario3
     with progress(f"scenario {args.scenario}") as update:
         if args.scenario == 1:
@@ -76,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
             )
     _show(result, chosen)
     if args.json:
-        write_json(args.json, result.model_dump(mode="json"))
+        write_json(args.json, result.model_dump(mode="json"), force=args.force)
     return 0
 
 

@@ -2,9 +2,18 @@
 
 import argparse
 import sys
-from pathlib import Path
 
-from facilitator.cli.common import add_activity
+from facilitator.cli.activity_options import own_options
+from facilitator.cli.common import (
+    add_activity,
+    file_path,
+    positive_number,
+    seed_number,
+    whole_number,
+)
+
+#: The installed activities' own options (Trivia's ``--questions``) this command offers.
+ACTIVITY_OPTIONS = own_options
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -13,11 +22,16 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "facilitate", help="let a learned policy facilitate simulated games, scored as Table I"
     )
     add_activity(parser)
-    parser.add_argument("--policy", type=Path, required=True, help="policy JSON file")
-    parser.add_argument("--games", type=int, default=20, help="games to play (default 20)")
-    parser.add_argument("--players", type=int, help="players per game (activity default)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the first game")
-    parser.add_argument("--json", type=Path, metavar="FILE", help="also write the rows as JSON")
+    parser.add_argument("--policy", type=file_path, required=True, help="policy JSON file")
+    parser.add_argument(
+        "--games", type=positive_number, default=20, help="games to play (default 20)"
+    )
+    parser.add_argument("--players", type=whole_number, help="players per game (activity default)")
+    parser.add_argument("--seed", type=seed_number, default=0, help="seed of the first game")
+    parser.add_argument(
+        "--json", type=file_path, metavar="FILE", help="also write the rows as JSON"
+    )
+    parser.add_argument("--force", action="store_true", help="replace an existing --json file")
     return parser
 
 
@@ -63,13 +77,15 @@ def report_capped(capped: int, games: int) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Facilitate and print Table I."""
-    from facilitator.cli.common import activity, players, positive, progress, write_json
+    from facilitator.cli.common import activity, check_output, players, progress, write_json
     from facilitator.experiments import facilitation
     from facilitator.policy import Policy
 
-    chosen = activity(args.activity)
+    chosen = activity(args.activity, args)
     count = players(args.players, chosen)
-    games = positive(args.games, "--games")
+    games = args.games
+    if args.json:
+        check_output(args.json, force=args.force)
     policy = Policy.load(args.policy, chosen)
     with progress("facilitating") as update:
         done = facilitation(
@@ -93,5 +109,6 @@ def run(args: argparse.Namespace) -> int:
                 "capped_games": done.capped_games,
                 "rows": [r.model_dump() for r in done.rows],
             },
+            force=args.force,
         )
     return 0

@@ -1,16 +1,23 @@
 """``facilitator learn FILE... -o policy.json``: learn a policy from demonstrations."""
 
 import argparse
-from pathlib import Path
+
+from facilitator.cli.common import file_path
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register the command."""
     parser = sub.add_parser("learn", help="learn a policy from demonstration trajectories")
     parser.add_argument(
-        "trajectories", nargs="+", type=Path, metavar="FILE", help="trajectory files or folders"
+        "trajectories",
+        nargs="+",
+        type=file_path,
+        metavar="FILE",
+        help="trajectory files or folders",
     )
-    parser.add_argument("-o", "--output", type=Path, required=True, help="policy file to write")
+    parser.add_argument(
+        "-o", "--output", type=file_path, required=True, help="policy file to write"
+    )
     parser.add_argument(
         "--algorithm", choices=("c45", "cart"), default="c45", help="tree inducer (default c45)"
     )
@@ -20,13 +27,14 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Learn and save."""
+    from facilitator.cli.common import check_output
     from facilitator.errors import FacilitatorError
+    from facilitator.jsonio import atomic_write_text
     from facilitator.learning import learn
     from facilitator.plugins import default_host
     from facilitator.recording import load_trajectories
 
-    if args.output.exists() and not args.force:
-        raise FacilitatorError(f"{args.output}: already exists; choose another name or add --force")
+    check_output(args.output, force=args.force)  # before learning, which can take a while
     trajectories = load_trajectories(args.trajectories)
     names = sorted({t.header.activity for t in trajectories})
     if len(names) > 1:
@@ -36,7 +44,10 @@ def run(args: argparse.Namespace) -> int:
         )
     chosen = default_host().activity(names[0])
     policy = learn(trajectories, chosen, algorithm=args.algorithm)
-    policy.save(args.output)
+    # Written here rather than by Policy.save, which replaces: without --force the file is
+    # created only if absent, atomically, so of two runs racing for one name exactly one wins.
+    text = policy.document.model_dump_json(indent=1) + "\n"
+    atomic_write_text(args.output, text, overwrite=args.force)
     steps = sum(len(t) for t in trajectories)
     count = len(trajectories)
     print(

@@ -2,17 +2,25 @@
 
 Prints one JSON line per utterance: the text heard, the command identified (behavior and
 target) or control word, or neither when the speech was not understood, the confidence, and
-the decode time. Recordings are read whole and split into utterances by the same endpointer
-as the microphone, so one file may hold several commands. Without ``--wav`` it listens to the
-microphone until interrupted (Ctrl+C).
+the decode time. Recordings are read block by block, so an hour-long one takes no more memory
+than a short one, and split into utterances by the same endpointer as the microphone, so one
+file may hold several commands. Without ``--wav`` it listens to the microphone until
+interrupted (Ctrl+C).
 """
 
 import argparse
 import json
 import sys
-from pathlib import Path
 
-from facilitator.cli.common import add_activity, add_pronounce, pronunciations
+from facilitator.cli.common import (
+    add_activity,
+    add_pronounce,
+    file_path,
+    plain_text,
+    pronunciations,
+    seed_number,
+    whole_number,
+)
 from facilitator.errors import FacilitatorError
 
 
@@ -27,18 +35,24 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     add_activity(parser)
     parser.add_argument(
-        "--wav", type=Path, nargs="+", default=None, metavar="FILE",
+        "--wav", type=file_path, nargs="+", default=None, metavar="FILE",
         help="16-bit PCM WAV recordings to decode (any common rate); default: the microphone",
     )  # fmt: skip
     parser.add_argument(
-        "--players", type=int, default=None, help="players in the session (default: the activity's)"
+        "--players",
+        type=whole_number,
+        default=None,
+        help="players in the session (default: the activity's)",
     )
     parser.add_argument(
-        "--names", default=None, metavar="NAME,NAME,...",
+        "--names", type=plain_text, default=None, metavar="NAME,NAME,...",
         help="the players' names, in seat order (default: the simulator's)",
     )  # fmt: skip
     parser.add_argument(
-        "--seed", type=int, default=0, help="session seed, which names the players (default 0)"
+        "--seed",
+        type=seed_number,
+        default=0,
+        help="session seed, which names the players (default 0)",
     )
     add_pronounce(parser)
     parser.add_argument(
@@ -63,13 +77,13 @@ def session(args: argparse.Namespace):
         names = [n.strip() for n in args.names.split(",")]
         if not all(names):
             raise FacilitatorError("--names: a name is empty; write e.g. --names Mary,John,Ann")
-    count = players(args.players, chosen) if args.players or names is None else len(names)
+    # The names give the count when --players does not; either way it is checked as one.
+    given = args.players if args.players is not None or names is None else len(names)
+    count = players(given, chosen)
     if names is not None and len(names) != count:
         raise FacilitatorError(
             f"--names gives {len(names)} names for {count} players; give one name per player"
         )
-    if args.seed < 0:
-        raise FacilitatorError(f"--seed must be 0 or more, got {args.seed}")
     observation = chosen.simulator().reset(seed=args.seed, players=count, names=names)
     return chosen.repertoire(), players_of(observation.users)
 
@@ -95,7 +109,7 @@ def line(result) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Decode the recordings (or the microphone), printing a line per utterance."""
-    from facilitator.speech.audio import read_wav
+    from facilitator.speech.audio import open_wav
     from facilitator.speech.listening import Listener
     from facilitator.speech.recognizer import RecognizerSettings, recognizer_for
 
@@ -107,8 +121,9 @@ def run(args: argparse.Namespace) -> int:
         raise FacilitatorError("--device picks a microphone; leave it out with --wav")
     given = pronunciations(args.pronounce)
     repertoire, players = session(args)
-    # Read every file first, so a bad one is reported before any decoding starts.
-    recordings = [(path, read_wav(path)) for path in args.wav or ()]
+    # Check every file first, so a bad one is reported before any decoding starts; each is
+    # then read in blocks, never whole.
+    recordings = [open_wav(path) for path in args.wav or ()]
     settings = RecognizerSettings(min_confidence=args.min_confidence)
     recognizer = recognizer_for(repertoire, players, settings=settings, pronunciations=given)
 
@@ -117,12 +132,17 @@ def run(args: argparse.Namespace) -> int:
             print(line(result), flush=True)
 
     if args.wav is not None:
-        for path, samples in recordings:
-            listener = Listener(recognizer, source=str(path))
-            results = listener.feed(samples) + listener.finish()
-            if not results:
-                print(f"facilitator: {path}: no speech heard", file=sys.stderr)
+        for recording in recordings:
+            listener = Listener(recognizer, source=str(recording.path))
+            heard = False
+            for block in recording.blocks():
+                results = listener.feed(block)
+                heard = heard or bool(results)
+                emit(results)
+            results = listener.finish()
             emit(results)
+            if not (heard or results):
+                print(f"facilitator: {recording.path}: no speech heard", file=sys.stderr)
         return 0
     from facilitator.speech.audio import Microphone
 

@@ -10,7 +10,17 @@ and each step is scored against its ground truth. Every game is recorded as a tr
 import argparse
 from pathlib import Path
 
-from facilitator.cli.common import add_activity
+from facilitator.cli.activity_options import own_options
+from facilitator.cli.common import (
+    add_activity,
+    file_path,
+    positive_number,
+    seed_number,
+    whole_number,
+)
+
+#: The installed activities' own options (Trivia's ``--questions``) this command offers.
+ACTIVITY_OPTIONS = own_options
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -23,19 +33,21 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "the robot to do next.",
     )
     add_activity(parser)
-    parser.add_argument("--policy", type=Path, required=True, help="policy JSON file")
+    parser.add_argument("--policy", type=file_path, required=True, help="policy JSON file")
     parser.add_argument("--robot", required=True, metavar="NAME", help="robot backend, e.g. local")
     parser.add_argument(
         "--room", default=None, metavar="sim|FILE",
         help="'sim' for the simulated test room, or the room file of seat positions "
         "(written by 'facilitator room')",
     )  # fmt: skip
-    parser.add_argument("--games", type=int, default=1, help="games to play (default 1)")
-    parser.add_argument("--players", type=int, help="players (activity default)")
-    parser.add_argument("--seed", type=int, default=0, help="session seed (default 0)")
-    parser.add_argument("--json", type=Path, metavar="FILE", help="write Table I as JSON")
     parser.add_argument(
-        "--record", type=Path, metavar="FILE",
+        "--games", type=positive_number, default=1, help="games to play (default 1)"
+    )
+    parser.add_argument("--players", type=whole_number, help="players (activity default)")
+    parser.add_argument("--seed", type=seed_number, default=0, help="session seed (default 0)")
+    parser.add_argument("--json", type=file_path, metavar="FILE", help="write Table I as JSON")
+    parser.add_argument(
+        "--record", type=file_path, metavar="FILE",
         help="trajectory of the session (game 2 goes to FILE-2.jsonl, …; default: the "
         "activity's data folder)",
     )  # fmt: skip
@@ -51,7 +63,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser.add_argument("--camera", metavar="SPEC", help="camera: device number, video or folder")
     parser.add_argument("--ir-camera", metavar="SPEC", help="IR camera: device, video or folder")
     parser.add_argument(
-        "--seats", type=Path, metavar="FILE",
+        "--seats", type=file_path, metavar="FILE",
         help="the IR camera's seat map (JSON) or a calibration IR frame (default: the layout)",
     )  # fmt: skip
     parser.add_argument(
@@ -87,10 +99,9 @@ def run(args: argparse.Namespace) -> int:
     """Run the session and print Table I."""
     import sys
 
-    from facilitator.cli.common import activity, players, positive, write_json
+    from facilitator.cli.common import activity, players, write_json
     from facilitator.cli.facilitate import print_table_one
     from facilitator.console import HELP, Console
-    from facilitator.errors import FacilitatorError
     from facilitator.interaction import StepRecord
     from facilitator.plugins import default_host
     from facilitator.policy import Policy
@@ -98,11 +109,9 @@ def run(args: argparse.Namespace) -> int:
     from facilitator.robot import RobotSettings, run_session, session_header
     from facilitator.supervision import Supervisor
 
-    chosen = activity(args.activity)
+    chosen = activity(args.activity, args)
     count = players(args.players, chosen)
-    games = positive(args.games, "--games")
-    if args.seed < 0:
-        raise FacilitatorError(f"--seed must be 0 or more, got {args.seed}")
+    games = args.games
     backend = default_host().robot_backend(args.robot)
     policy = Policy.load(args.policy, chosen)
     simulated = args.room == "sim"
@@ -134,9 +143,7 @@ def run(args: argparse.Namespace) -> int:
 
     def writer(game: int) -> TrajectoryWriter:
         header = session_header(chosen, robot=backend.name, seed=args.seed + game, players=count)
-        if args.force:
-            paths[game].unlink(missing_ok=True)
-        return TrajectoryWriter.create(paths[game], header)
+        return TrajectoryWriter.create(paths[game], header, overwrite=args.force)
 
     def seen(record: StepRecord) -> None:
         console.watch(record.turn.outcome.observation)
@@ -177,6 +184,7 @@ def run(args: argparse.Namespace) -> int:
                 "stopped": report.stopped,
                 "rows": [r.model_dump() for r in tally.lines()],
             },
+            force=args.force,
         )
     if report.stopped:
         print("the session was stopped by staff", file=sys.stderr)
@@ -198,15 +206,10 @@ def _stop_on_interrupt(supervisor) -> None:
 
 def _check_outputs(paths: list[Path], *, force: bool) -> None:
     """Refuse, before the robot moves, outputs that exist (without --force) or are no files."""
-    from facilitator.errors import FacilitatorError
+    from facilitator.cli.common import check_output
 
     for path in paths:
-        if not str(path):
-            raise FacilitatorError("an output file name is empty")
-        if path.is_symlink() or (path.exists() and not path.is_file()):
-            raise FacilitatorError(f"{path}: is not a regular file; choose another output name")
-        if path.exists() and not force:
-            raise FacilitatorError(f"{path}: already exists; add --force to replace it")
+        check_output(path, force=force)
 
 
 def _default_record(activity: str) -> Path:

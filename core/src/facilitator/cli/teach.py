@@ -4,7 +4,18 @@ import argparse
 import sys
 from pathlib import Path
 
-from facilitator.cli.common import add_pronounce, pronunciations
+from facilitator.cli.activity_options import OfferedOptions, own_options
+from facilitator.cli.common import (
+    add_pronounce,
+    file_path,
+    plain_text,
+    pronunciations,
+    seed_number,
+    whole_number,
+)
+
+#: The installed activities' own options (Trivia's ``--questions``) this command offers.
+ACTIVITY_OPTIONS = own_options
 
 
 def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -18,20 +29,26 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     parser.add_argument("activity", nargs="?", metavar="ACTIVITY", help="e.g. bingo")
     parser.add_argument(
         "--data",
-        type=Path,
+        type=file_path,
         metavar="DIR",
         help="data folder for demonstrations and policies (default: $XDG_DATA_HOME/facilitator "
         "or ~/.local/share/facilitator)",
     )
-    parser.add_argument("--players", type=int, help="number of players")
+    parser.add_argument("--players", type=whole_number, help="number of players")
     parser.add_argument(
-        "--names", help="player names, comma-separated, e.g. 'Mary,John,Ruth,George'"
+        "--names",
+        type=plain_text,
+        help="player names, comma-separated, e.g. 'Mary,John,Ruth,George'",
     )
-    parser.add_argument("--seed", type=int, help="the game's seed (the same seed replays a game)")
+    parser.add_argument(
+        "--seed", type=seed_number, help="the game's seed (the same seed replays a game)"
+    )
     parser.add_argument(
         "--coverage", action="store_true", help="a coverage game: every situation occurs"
     )
-    parser.add_argument("--demonstrator", default="staff", help="your name, kept with each game")
+    parser.add_argument(
+        "--demonstrator", type=plain_text, default="staff", help="your name, kept with each game"
+    )
     parser.add_argument(
         "--no-guidance",
         action="store_true",
@@ -39,7 +56,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--wav",
-        type=Path,
+        type=file_path,
         nargs="+",
         metavar="FILE",
         help="take spoken commands from these recordings (one per press of Space) instead of "
@@ -54,6 +71,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Check the options, then run the app until staff quit."""
+    from facilitator.cli.common import activity, check_players, players
     from facilitator.errors import FacilitatorError
     from facilitator.plugins import default_host
     from facilitator.tui.datafolder import default_data_root
@@ -61,13 +79,21 @@ def run(args: argparse.Namespace) -> int:
 
     host = default_host()
     if args.activity is not None:
-        host.activity(args.activity)  # an unknown activity is one clear line, before any screen
+        # An unknown activity or a bad option is one line, before any screen; the app then
+        # opens the activity set up with its options.
+        chosen = activity(args.activity, args)
     elif not host.activities():
         raise FacilitatorError("no activity is installed; install an activity plugin first")
-    if args.players is not None and not 1 <= args.players <= 12:
-        raise FacilitatorError(f"--players must be between 1 and 12, got {args.players}")
-    if args.seed is not None and args.seed < 0:
-        raise FacilitatorError(f"--seed must be 0 or more, got {args.seed}")
+    elif given := getattr(args, "activity_options", OfferedOptions()).given(args):
+        raise FacilitatorError(
+            f"{given[0].option.flag} is an option of activity {given[0].activity!r}; name the "
+            f"activity too: facilitator teach {given[0].activity} {given[0].option.flag} ..."
+        )
+    if args.players is not None:
+        # Without ACTIVITY the activity is chosen on screen: only the ceiling is known here.
+        check_players(args.players)
+        if args.activity is not None:
+            players(args.players, chosen)
     names = tuple(n.strip() for n in args.names.split(",") if n.strip()) if args.names else None
     if names and args.players is not None and len(names) != args.players:
         raise FacilitatorError(
@@ -78,15 +104,14 @@ def run(args: argparse.Namespace) -> int:
         if not wav.is_file():
             raise FacilitatorError(f"{wav}: no such recording; give the path of a WAV file")
     root = args.data if args.data is not None else default_data_root()
+    # Checked before the terminal, made after it: a command that fails makes no folder.
+    _check_data_folder(root)
+    if not (sys.stdin.isatty() and sys.stdout.isatty()):
+        raise FacilitatorError("the teaching app needs a terminal; run it in one")
     try:
         root.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise FacilitatorError(
-            f"{root}: cannot create the data folder ({exc.strerror or exc}); choose another "
-            "with --data DIR"
-        ) from None
-    if not (sys.stdin.isatty() and sys.stdout.isatty()):
-        raise FacilitatorError("the teaching app needs a terminal; run it in one")
+        raise _unusable(root, exc.strerror or str(exc)) from None
     options = StartOptions(
         demonstrator=args.demonstrator,
         players=args.players,
@@ -108,3 +133,33 @@ def run(args: argparse.Namespace) -> int:
     )
     app.run()
     return 0
+
+
+def _unusable(root: Path, why: str) -> Exception:
+    """The error of a data folder that cannot be used, saying why."""
+    from facilitator.errors import FacilitatorError
+
+    return FacilitatorError(
+        f"{root}: cannot create the data folder ({why}); choose another with --data DIR"
+    )
+
+
+def _check_data_folder(root: Path) -> None:
+    """One line unless ``root`` is a folder, or one that can be made: its nearest existing
+    parent is a folder this user may write in. Nothing is made."""
+    import errno
+    import os
+
+    for folder in (root, *root.parents):
+        try:
+            is_folder = folder.is_dir()
+            exists = is_folder or folder.exists() or folder.is_symlink()
+        except OSError as exc:
+            raise _unusable(root, exc.strerror or str(exc)) from None
+        if not exists:
+            continue
+        if not is_folder:
+            raise _unusable(root, os.strerror(errno.ENOTDIR if folder != root else errno.EEXIST))
+        if folder != root and not os.access(folder, os.W_OK | os.X_OK):
+            raise _unusable(root, os.strerror(errno.EACCES))
+        return

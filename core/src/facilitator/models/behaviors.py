@@ -73,6 +73,10 @@ class Behavior(FrozenModel):
     Left out, ``title`` is the name in words (``sing_verse`` → "Sing verse"), the chest screen
     shows the title, and the gesture is :data:`STILL`, so a first repertoire needs only names,
     phrases and speech.
+
+    ``title`` is the paper's term, for tables that reproduce the paper; ``label`` is the few
+    words staff use for the behavior everywhere else ("Go to", "Say goodbye"): left out, the
+    first phrase, so what staff read is what they say or type.
     """
 
     name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
@@ -84,14 +88,19 @@ class Behavior(FrozenModel):
     display: Display = Display(text="")
     target: TargetKind = "none"
     description: str = ""
+    label: str = ""
 
     @model_validator(mode="before")
     @classmethod
-    def _default_title_and_display(cls, data: Any) -> Any:
+    def _default_title_label_and_display(cls, data: Any) -> Any:
         if not isinstance(data, dict) or not isinstance(data.get("name"), str):
             return data
         title = data.get("title") or data["name"].replace("_", " ").capitalize()
-        return {"display": Display(text=title), **data, "title": title}
+        phrases = data.get("phrases")
+        first = phrases[0] if isinstance(phrases, list | tuple) and phrases else ""
+        said = first[:1].upper() + first[1:] if isinstance(first, str) else ""
+        label = data.get("label") or said or title
+        return {"display": Display(text=title), **data, "title": title, "label": label}
 
     @field_validator("phrases")
     @classmethod
@@ -123,6 +132,11 @@ class Repertoire(FrozenModel):
     def names(self) -> tuple[str, ...]:
         """Behavior names in repertoire order."""
         return tuple(b.name for b in self.behaviors)
+
+    @property
+    def labels(self) -> dict[str, str]:
+        """Each behavior's staff label by name: the words rules and screens use for it."""
+        return {b.name: b.label for b in self.behaviors}
 
     def get(self, name: str) -> Behavior:
         """The behavior called ``name``; ``KeyError`` naming the known ones otherwise."""

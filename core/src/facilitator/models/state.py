@@ -11,6 +11,7 @@ from typing import Any, Self, TypeVar
 
 from pydantic import Field, model_validator
 
+from facilitator.limits import MAX_COUNT, MAX_PLAYERS
 from facilitator.models.base import FrozenModel
 from facilitator.models.commands import Command
 
@@ -19,10 +20,13 @@ OCCLUDED = "occluded"
 
 
 class Point(FrozenModel):
-    """A 2-D location in the activity room, in metres; the robot's home position is (0, 0)."""
+    """A 2-D location in the activity room, in metres; the robot's home position is (0, 0).
 
-    x: float
-    y: float
+    Only finite values are accepted: a NaN or infinite position has no place in a room.
+    """
+
+    x: float = Field(allow_inf_nan=False)
+    y: float = Field(allow_inf_nan=False)
 
 
 class UserState(FrozenModel):
@@ -81,24 +85,47 @@ class WorldState(FrozenModel):
 
 
 class UserObservation(FrozenModel):
-    """What the robot perceives of one user; ``activity_state`` is ``occluded`` when unseen."""
+    """What the robot perceives of one user; ``activity_state`` is ``occluded`` when unseen.
+
+    ``request_since`` is the step at which the user's request for assistance began.
+    """
 
     id: str
     name: str
-    seat: int
+    seat: int = Field(ge=0, lt=MAX_PLAYERS)
     location: Point
     activity_state: str
     assistance_request: bool
-    request_since: int | None = None
+    request_since: int | None = Field(default=None, ge=0, le=MAX_COUNT)
 
 
 class Observation(FrozenModel):
-    """The activity state s_a = {k, s_ua of every user, s_h of every user} the robot perceives."""
+    """The activity state s_a = {k, s_ua of every user, s_h of every user} the robot perceives.
 
-    k: int = Field(ge=0)
+    Each user has an id and a seat of their own, and the robot can only be beside one of
+    them. An activity checks its own fields (and which user activity states it knows) with
+    validators on its subclass.
+    """
+
+    k: int = Field(ge=0, le=MAX_COUNT)
     robot: RobotState
-    users: tuple[UserObservation, ...] = Field(min_length=1)
+    users: tuple[UserObservation, ...] = Field(min_length=1, max_length=MAX_PLAYERS)
     done: bool = False
+
+    @model_validator(mode="after")
+    def _distinct_users(self) -> Self:
+        ids = [user.id for user in self.users]
+        if len(set(ids)) != len(ids):
+            twice = next(i for i in ids if ids.count(i) > 1)
+            raise ValueError(f"user id {twice!r} appears more than once")
+        seats = [user.seat for user in self.users]
+        if len(set(seats)) != len(seats):
+            twice_seat = next(s for s in seats if seats.count(s) > 1)
+            raise ValueError(f"seat {twice_seat} is taken by more than one user")
+        at = self.robot.at_user
+        if at is not None and at not in ids:
+            raise ValueError(f"robot.at_user: {at!r} is not one of the users ({', '.join(ids)})")
+        return self
 
     def user(self, user_id: str) -> UserObservation:
         """The observed user with id ``user_id``."""

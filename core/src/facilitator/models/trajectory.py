@@ -9,6 +9,7 @@ from typing import Final, Literal, Self
 
 from pydantic import Field, SerializeAsAny, model_validator
 
+from facilitator.limits import MAX_COUNT, MAX_PLAYERS
 from facilitator.models.base import FrozenModel
 from facilitator.models.commands import Command
 from facilitator.models.state import Observation
@@ -31,8 +32,9 @@ class TrajectoryHeader(FrozenModel):
     activity: str
     plugin_version: str
     demonstrator: str
-    seed: int
-    players: int = Field(ge=1)
+    # A seed numpy accepts as it is, whatever its sign; no game needs a larger one.
+    seed: int = Field(ge=-(2**63), lt=2**63)
+    players: int = Field(ge=1, le=MAX_PLAYERS)
     coverage: bool = False
     created: datetime = Field(default_factory=utc_now)
 
@@ -42,28 +44,39 @@ class Step(FrozenModel):
 
     ``override`` marks a step of a robot session where staff replaced the policy's command:
     a correction made on the robot, which ``facilitator learn`` learns from like any step.
+    A command's target is one of the observed users.
     """
 
     kind: Literal["step"] = "step"
-    index: int = Field(ge=0)
+    index: int = Field(ge=0, le=MAX_COUNT)
     # An activity's observation subclass must keep its own fields when the step is written.
     observation: SerializeAsAny[Observation]
     command: Command
     override: bool = False
+
+    @model_validator(mode="after")
+    def _target_is_a_user(self) -> Self:
+        target = self.command.target
+        if target is not None and target not in self.observation.user_ids:
+            raise ValueError(
+                f"command.target: {target!r} is not one of the observed users "
+                f"({', '.join(self.observation.user_ids)})"
+            )
+        return self
 
 
 class Undo(FrozenModel):
     """A line saying step ``index`` was taken back; the next step reuses its index."""
 
     kind: Literal["undo"] = "undo"
-    index: int = Field(ge=0)
+    index: int = Field(ge=0, le=MAX_COUNT)
 
 
 class TrajectoryEnd(FrozenModel):
     """The closing line of a finished demonstration."""
 
     kind: Literal["end"] = "end"
-    steps: int = Field(ge=0)
+    steps: int = Field(ge=0, le=MAX_COUNT)
     finished: datetime = Field(default_factory=utc_now)
 
 

@@ -1,8 +1,10 @@
 """Audio in: 16-bit PCM WAV files at any common rate, and the live microphone.
 
 Everything leaves this module as mono 16-bit samples at 16 kHz, the rate of the acoustic
-model. A whole file is resampled at once (polyphase filtering); a live stream goes through
-:class:`Resampler`, a windowed-sinc filter that keeps its state between blocks. :class:`Microphone`
+model. :func:`read_wav` resamples a whole file at once (polyphase filtering); a live stream, and
+a long recording read block by block with :meth:`WavFile.blocks` so that it never lies whole in
+memory, go through :class:`Resampler`, a windowed-sinc filter that keeps its state between
+blocks. :class:`Microphone`
 reads the default input device through ``sounddevice``; PortAudio calls back in its own
 thread and the blocks are handed over through a queue, so whoever decodes them (a worker
 thread) never blocks the audio.
@@ -10,12 +12,15 @@ thread) never blocks the audio.
 
 import contextlib
 import math
+import os
 import queue
+import stat
 import threading
 import wave
 from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Final
 
 import numpy as np
 
@@ -30,6 +35,8 @@ _HALF_TAPS = 16
 #: Shape of the filter's Kaiser window, and how finely the filter is tabulated per sample.
 _KAISER_BETA = 8.0
 _TABLE_STEPS = 512
+#: Frames of a recording read at a time: a fraction of a second, whatever the file's length.
+BLOCK_FRAMES: Final = 8192
 
 
 class Resampler:
@@ -119,15 +126,81 @@ def resample(samples: np.ndarray, rate: int) -> np.ndarray:
     )
 
 
-def read_wav(path: Path) -> np.ndarray:
-    """A 16-bit PCM WAV file as mono 16 kHz samples; one clear error for anything else."""
+@dataclass(frozen=True)
+class WavFile:
+    """A 16-bit PCM WAV file whose header was checked, to read whole or block by block."""
+
+    path: Path
+    rate: int
+    channels: int
+
+    def read(self) -> np.ndarray:
+        """The whole recording as mono 16 kHz samples (polyphase resampling)."""
+        with self._open() as wav:
+            frames = self._read(wav, wav.getnframes())
+        return resample(self._mono(frames), self.rate)
+
+    def blocks(self, frames: int = BLOCK_FRAMES) -> Iterator[np.ndarray]:
+        """The recording as mono 16 kHz blocks, read ``frames`` at a time.
+
+        One :class:`Resampler` runs across the blocks, so the samples do not depend on where
+        the blocks fall; memory stays that of a block however long the recording is.
+        """
+        converter = Resampler(self.rate)
+        with self._open() as wav:
+            while data := self._read(wav, frames):
+                out = converter.process(self._mono(data))
+                if len(out):
+                    yield out
+        tail = converter.flush()
+        if len(tail):
+            yield tail
+
+    def _open(self) -> Any:
+        try:
+            return wave.open(str(self.path), "rb")
+        except (OSError, wave.Error, EOFError) as exc:
+            raise FacilitatorError(f"{self.path}: cannot read ({_why(exc)})") from None
+
+    def _read(self, wav: Any, frames: int) -> bytes:
+        try:
+            data: bytes = wav.readframes(frames)
+        except (OSError, wave.Error, EOFError) as exc:
+            raise FacilitatorError(f"{self.path}: cannot read ({_why(exc)})") from None
+        return data
+
+    def _mono(self, data: bytes) -> np.ndarray:
+        whole = len(data) - len(data) % (2 * self.channels)  # a cut-short last frame is dropped
+        samples = np.frombuffer(data[:whole], dtype="<i2")
+        if self.channels > 1:
+            return samples.reshape(-1, self.channels).mean(axis=1)
+        return samples
+
+
+def _why(exc: BaseException) -> str:
+    return str(exc.strerror) if isinstance(exc, OSError) and exc.strerror else str(exc)
+
+
+def open_wav(path: Path) -> WavFile:
+    """Check that ``path`` is a 16-bit PCM WAV file at a common rate; one clear error if not.
+
+    Only the header is read; a FIFO or device is refused unopened, as reading it could wait
+    for ever.
+    """
     path = Path(path)
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise FacilitatorError(f"{path}: no such file; give the path of a WAV recording") from None
+    except OSError as exc:
+        raise FacilitatorError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    if stat.S_ISDIR(mode):
+        raise FacilitatorError(f"{path}: is a folder; give the path of a WAV recording")
+    if not stat.S_ISREG(mode):
+        raise FacilitatorError(f"{path}: is not a regular file; give the path of a WAV recording")
     try:
         with wave.open(str(path), "rb") as wav:
             width, channels, rate = wav.getsampwidth(), wav.getnchannels(), wav.getframerate()
-            frames = wav.readframes(wav.getnframes())
-    except FileNotFoundError:
-        raise FacilitatorError(f"{path}: no such file; give the path of a WAV recording") from None
     except IsADirectoryError:
         raise FacilitatorError(f"{path}: is a folder; give the path of a WAV recording") from None
     except (wave.Error, EOFError) as exc:
@@ -146,10 +219,12 @@ def read_wav(path: Path) -> np.ndarray:
             f"{path}: sample rate {rate} Hz is not a common one "
             f"({', '.join(map(str, COMMON_RATES))}); resample the recording"
         )
-    samples = np.frombuffer(frames[: len(frames) - len(frames) % (2 * channels)], dtype="<i2")
-    if channels > 1:
-        samples = samples.reshape(-1, channels).mean(axis=1)
-    return resample(samples, rate)
+    return WavFile(path=path, rate=rate, channels=channels)
+
+
+def read_wav(path: Path) -> np.ndarray:
+    """A 16-bit PCM WAV file as mono 16 kHz samples; one clear error for anything else."""
+    return open_wav(path).read()
 
 
 def load_sounddevice():

@@ -1,30 +1,37 @@
 """The teaching app: pick an activity, demonstrate games, teach the robot, watch it facilitate.
 
 The app itself only switches between screens and keeps the :class:`ActivitySession` they
-share; each screen lives in :mod:`facilitator.tui.screens`.
+share; each screen lives in :mod:`facilitator.tui.screens`. It also keeps the history of
+every message shown (ctrl+l), offers every behavior and action in the command palette
+(ctrl+p), and asks before ctrl+c quits.
 """
 
 import gc
+from collections.abc import Iterator
+from functools import partial
 from pathlib import Path
 from typing import ClassVar
 
 from textual.app import App
 from textual.binding import Binding, BindingType
-from textual.screen import ModalScreen
+from textual.notifications import SeverityLevel
+from textual.screen import ModalScreen, Screen
 
 from facilitator.errors import FacilitatorError
 from facilitator.plugins import PluginHost, default_host
 from facilitator.tui.contrast import readable
+from facilitator.tui.coverage import help_rows
 from facilitator.tui.datafolder import ActivityFolder, Recording
 from facilitator.tui.demonstration import SessionSettings
+from facilitator.tui.screens.commandpalette import PaletteCommand, TeachingCommands
 from facilitator.tui.screens.demonstrate import DemonstrateScreen
-from facilitator.tui.screens.dialogs import ConfirmDialog
-from facilitator.tui.screens.help import HelpScreen, sections_for
+from facilitator.tui.screens.dialogs import ConfirmDialog, MessagesScreen
+from facilitator.tui.screens.help import HelpScreen, behavior_rows, sections_for
 from facilitator.tui.screens.picker import PickerScreen
 from facilitator.tui.screens.setup import SetupScreen
 from facilitator.tui.screens.teach import TeachScreen
 from facilitator.tui.screens.watch import WatchScreen
-from facilitator.tui.session import ActivitySession, StartOptions
+from facilitator.tui.session import ActivitySession, MessageLog, StartOptions
 
 
 def _freeze_heap() -> None:
@@ -42,7 +49,9 @@ class TeachingApp(App[None]):
 
     CSS_PATH = "app.tcss"
     TITLE = "facilitator"
-    ENABLE_COMMAND_PALETTE = False
+    # The palette lists the app's own commands only: behaviors, actions, screens.
+    COMMANDS: ClassVar[set] = {TeachingCommands}
+    COMMAND_PALETTE_BINDING = "ctrl+p"
     # Textual annotates these ``ClassVar[...] | None``, which type checkers read as instance
     # variables; they are class variables.
     HORIZONTAL_BREAKPOINTS: ClassVar[list[tuple[int, str]]] = [(0, "-narrow"), (110, "-wide")]  # type: ignore[misc]
@@ -52,6 +61,20 @@ class TeachingApp(App[None]):
         Binding("f2", "show('demonstrate')", "Demonstrate", tooltip="Demonstrate: play a game"),
         Binding("f3", "show('teach')", "Teach", tooltip="Teach: learn from the games"),
         Binding("f4", "show('watch')", "Watch", tooltip="Watch: the robot on its own"),
+        Binding(
+            "ctrl+l",
+            "messages",
+            "Messages",
+            show=False,
+            tooltip="every message shown so far, newest last (type to filter)",
+        ),
+        Binding(
+            "ctrl+p",
+            "command_palette",
+            "Commands",
+            show=False,
+            tooltip="find a behavior or an action by name (the command palette)",
+        ),
         Binding("ctrl+q", "quit", "Quit", tooltip="quit (an unfinished game stays resumable)"),
     ]
 
@@ -72,6 +95,8 @@ class TeachingApp(App[None]):
         self.voice = voice
         self.host = host or default_host()
         self.session: ActivitySession | None = None
+        #: Every message shown, by any screen or notification: the history ctrl+l opens.
+        self.messages = MessageLog()
 
     def get_css_variables(self) -> dict[str, str]:
         """The theme's variables, with text colours made readable on its background."""
@@ -80,8 +105,26 @@ class TeachingApp(App[None]):
         return self.theme_variables
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        # The screens of an activity are offered only once an activity is open.
-        return not (action == "show" and self.session is None)
+        if action != "show":
+            return True
+        # The screens of an activity are offered once an activity is open, and the footer
+        # leaves out the key of the screen already shown.
+        name = str(parameters[0]) if parameters else ""
+        here = self.is_screen_installed(name) and self.get_screen(name) is self.screen
+        return self.session is not None and not here
+
+    def notify(
+        self,
+        message: str,
+        *,
+        title: str = "",
+        severity: SeverityLevel = "information",
+        timeout: float | None = None,
+        markup: bool = True,
+    ) -> None:
+        """Show a notification, and keep it in the message history."""
+        self.messages.add(message, "error" if severity == "error" else "note")
+        super().notify(message, title=title, severity=severity, timeout=timeout, markup=markup)
 
     def on_mount(self) -> None:
         if self.activity_name is not None:
@@ -95,7 +138,9 @@ class TeachingApp(App[None]):
         """Make ``name`` the activity being taught; offer to resume an unfinished game."""
         activity = self.host.activity(name)
         folder = ActivityFolder(self.data_root, activity)
-        session = ActivitySession(activity, folder, self.options, self.host.panels())
+        session = ActivitySession(
+            activity, folder, self.options, self.host.panels(), messages=self.messages
+        )
         try:
             session.policy = folder.load_policy()
         except FacilitatorError as exc:
@@ -112,21 +157,10 @@ class TeachingApp(App[None]):
             self.new_game()
 
     def _offer_resume(self, recording: Recording) -> None:
+        """Show the unfinished game where it stopped, and ask whether to carry on with it."""
+        assert self.session is not None
         header = recording.header
         assert header is not None
-        game = "coverage" if header.coverage else "random"
-        self._replace_top(
-            ConfirmDialog(
-                "Unfinished demonstration",
-                f"A {game} game by {header.demonstrator} (seed {header.seed}) stopped after "
-                f"{recording.steps} steps. Resume it?",
-                f"{recording.path.name} · n sets up a new game; the file stays in the data folder",
-            ),
-            lambda yes: self._resume(recording) if yes else self.new_game(),
-        )
-
-    def _resume(self, recording: Recording) -> None:
-        assert self.session is not None
         try:
             self.session.resume(recording.path)
         except FacilitatorError as exc:
@@ -134,6 +168,23 @@ class TeachingApp(App[None]):
             self.new_game()
             return
         self._show_demonstration(self.session)
+        game = "coverage" if header.coverage else "random"
+        self.push_screen(
+            ConfirmDialog(
+                "Unfinished demonstration",
+                f"A {game} game by {header.demonstrator} (seed {header.seed}) stopped after "
+                f"{recording.steps} steps, as shown behind. Resume it from step "
+                f"{recording.steps + 1}?",
+                f"{recording.path.name} · n sets up a new game; the file stays in the data folder",
+            ),
+            lambda yes: None if yes else self._decline_resume(),
+        )
+
+    def _decline_resume(self) -> None:
+        assert self.session is not None
+        self.session.close()
+        self.session.demonstration = None
+        self.new_game()
 
     def new_game(self) -> None:
         """Go to the set-up of a new game."""
@@ -171,21 +222,62 @@ class TeachingApp(App[None]):
         """Go to the Demonstrate, Teach or Watch screen."""
         if self.session is None or isinstance(self.screen, ModalScreen):
             return
-        if name == "demonstrate" and not self.is_screen_installed("demonstrate"):
+        playing = self.session.demonstration is not None
+        if name == "demonstrate" and not (playing and self.is_screen_installed("demonstrate")):
             if not isinstance(self.screen, SetupScreen):
                 self.new_game()
             return
         self._replace_top(name)
 
     def action_help(self) -> None:
-        """Show every key."""
+        """Show every key of the screen shown (its behaviors' on the Demonstrate screen)."""
         if isinstance(self.screen, HelpScreen):
             return
-        keys = None
+        behaviors = None
+        if self.session is not None and isinstance(self.screen, DemonstrateScreen):
+            behaviors = behavior_rows(self.session.repertoire, self.session.keys)
+        room = isinstance(self.screen, DemonstrateScreen | WatchScreen)
+        sections = sections_for(self.BINDINGS, self.screen, behaviors)
+        if self.session is not None and room:
+            # What the robot is judged on, next to the keys that teach it.
+            rules = help_rows(self.session.activity)
+            if rules:
+                sections.insert(-1, ("The usual rules, checked in this order", rules))
+        self.push_screen(HelpScreen(sections, room=room))
+
+    def action_messages(self) -> None:
+        """Show every message so far."""
+        if not isinstance(self.screen, MessagesScreen):
+            self.push_screen(MessagesScreen(self.messages))
+
+    def action_help_quit(self) -> None:
+        """Ctrl+C: ask, then quit (nothing is lost: every step is already on disk)."""
+        if isinstance(self.screen, ConfirmDialog) and self.screen.title_text == "Quit?":
+            return
+        self.push_screen(
+            ConfirmDialog(
+                "Quit?",
+                "Quit the teaching app?",
+                "Every step is already on disk: an unfinished game can be resumed next time.",
+            ),
+            lambda yes: self.exit() if yes else None,
+        )
+
+    def palette_commands(self, screen: Screen) -> Iterator[PaletteCommand]:
+        """The app's own commands for the palette opened over ``screen``: the other screens,
+        the help, the messages."""
         if self.session is not None:
-            titles = {n: self.session.repertoire.get(n).title for n in self.session.keys}
-            keys = {titles[n]: k for n, k in self.session.keys.items()}
-        self.push_screen(HelpScreen(sections_for(self.BINDINGS, self.screen, keys)))
+            for name, what in (
+                ("demonstrate", "play a game"),
+                ("teach", "learn from the games"),
+                ("watch", "the robot on its own"),
+            ):
+                if not (self.is_screen_installed(name) and self.get_screen(name) is screen):
+                    run = partial(self.action_show, name)
+                    yield PaletteCommand(f"Go to {name.capitalize()}", what, run)
+        yield PaletteCommand("Keys", "F1 · every key, in words", self.action_help)
+        yield PaletteCommand("Messages", "ctrl+l · every message shown", self.action_messages)
+        yield PaletteCommand("Quit", "ctrl+q · an unfinished game stays resumable", self.exit)
 
     def on_unmount(self) -> None:
         # Closing leaves an unfinished game resumable: every step is already on disk.

@@ -3,7 +3,8 @@
 Keys are chosen from each behavior's name so they are easy to remember (``g`` greeting,
 ``c`` call number); typed commands use the behavior's own phrases, the same words the speech
 recognizer listens for, followed by a player where the behavior takes one ("go to Mary",
-"go to player 3", "encourage p2").
+"go to player 3", "encourage p2"). :func:`describe` writes a command back in those words
+("Go to Mary", "Celebrate → Ruth"), so what staff read is what they say.
 """
 
 import re
@@ -12,10 +13,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from facilitator.errors import FacilitatorError
-from facilitator.models import Behavior, Command, Repertoire, UserObservation
+from facilitator.models import Behavior, Command, Observation, Repertoire, UserObservation
 
 #: Words skipped when a key is picked from a behavior's name.
 _SMALL_WORDS = {"a", "an", "the", "to", "of", "from", "and", "at", "on", "in"}
+#: Last words of a label after which a player's name reads on ("Go to Mary"); after any other
+#: label an arrow joins them ("Celebrate → Mary").
+_LEADS_TO_A_NAME = {"to", "for", "at", "with", "over", "visit", "towards"}
 _NUMBER_WORDS = {
     "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7, "eight": 8,
     "nine": 9, "ten": 10, "eleven": 11, "twelve": 12,
@@ -79,7 +83,8 @@ def parse(text: str, repertoire: Repertoire, users: Sequence[UserObservation]) -
         raise FacilitatorError("type a behavior, e.g. " + repr(repertoire.behaviors[0].phrases[0]))
     best: tuple[int, Behavior] | None = None
     for behavior in repertoire.behaviors:
-        for phrase in (*behavior.phrases, behavior.name.replace("_", " "), behavior.title):
+        names = (behavior.label, behavior.name.replace("_", " "), behavior.title)
+        for phrase in (*behavior.phrases, *names):
             said = _words(phrase)
             if words[: len(said)] == said and (best is None or len(said) > best[0]):
                 best = (len(said), behavior)
@@ -92,7 +97,7 @@ def parse(text: str, repertoire: Repertoire, users: Sequence[UserObservation]) -
     if behavior.target == "none":
         if rest:
             raise FacilitatorError(
-                f"{behavior.title} is not aimed at a player; drop {' '.join(rest)!r}"
+                f"{behavior.label} is not aimed at a player; drop {' '.join(rest)!r}"
             )
         return Parsed(behavior, None)
     if not rest:
@@ -110,3 +115,21 @@ def completions(repertoire: Repertoire, users: Sequence[UserObservation]) -> lis
             else:
                 out.append(phrase)
     return out
+
+
+def aimed(label: str, name: str) -> str:
+    """A label and the player it is aimed at, as staff would say it: "Go to Mary"."""
+    words = label.lower().split()
+    joint = " " if words and words[-1] in _LEADS_TO_A_NAME else " → "
+    return f"{label}{joint}{name}"
+
+
+def describe(command: Command, repertoire: Repertoire, observation: Observation | None) -> str:
+    """``command`` in staff words: its behavior's label and, if aimed, the player's name."""
+    label = repertoire.get(command.behavior).label
+    if command.target is None:
+        return label
+    name = command.target
+    if observation is not None and command.target in observation.user_ids:
+        name = observation.user(command.target).name
+    return aimed(label, name)

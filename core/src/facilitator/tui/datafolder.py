@@ -22,6 +22,8 @@ if TYPE_CHECKING:
 
 #: The file the Teach screen saves its policy to, inside the activity folder.
 POLICY_FILE = "policy.json"
+#: The policy the last one learned replaced.
+PREVIOUS_POLICY_FILE = "policy.previous.json"
 
 
 def default_data_root() -> Path:
@@ -140,9 +142,22 @@ class ActivityFolder:
             return None
         return Policy.load(self.policy_path, self.activity)
 
+    @property
+    def previous_policy_path(self) -> Path:
+        """Where the policy a new one replaced is kept, so that learning again loses nothing."""
+        return self.policy_path.with_name(PREVIOUS_POLICY_FILE)
+
     def save_policy(self, policy: "Policy") -> Path:
-        """Save ``policy`` (atomically) as the activity's policy and return the path."""
+        """Save ``policy`` (atomically) as the activity's policy and return the path.
+
+        The policy it replaces, if any, is kept as :attr:`previous_policy_path`.
+        """
+        from facilitator.jsonio import atomic_write_bytes
+
         try:
+            # Copied, not moved: should the new one fail to save, the old one is still there.
+            if self.policy_path.is_file():
+                atomic_write_bytes(self.previous_policy_path, self.policy_path.read_bytes())
             policy.save(self.policy_path)
         except OSError as exc:
             raise DataFileError(

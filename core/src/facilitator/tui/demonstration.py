@@ -2,10 +2,16 @@
 
 Every command is written to the trajectory file (and forced to disk) before the simulator
 performs it, so a crash, a closed terminal or a killed process loses nothing but the step in
-progress. Undo and resume rely on the simulator's determinism: the same seed gives the same
-game whatever commands are applied, so replaying the recorded commands rebuilds the world.
+progress. Undo, redo and resume rely on the simulator's determinism: the same seed gives the
+same game whatever commands are applied, so replaying the recorded commands rebuilds the world.
+
+Before a command is given, :meth:`Demonstration.caution` says whether staff should be asked
+first: a command that would end the game, or one the activity's situation table gives only in
+situations the room does not show. Both are decided from the activity (its simulator and its
+table), never from words of one activity.
 """
 
+import copy
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,6 +30,8 @@ from facilitator.models import (
     WorldState,
 )
 from facilitator.recording import TrajectoryWriter
+from facilitator.situations import BESIDE, Situation
+from facilitator.tui.commands import describe
 from facilitator.tui.datafolder import ActivityFolder
 
 
@@ -46,6 +54,20 @@ class LogEntry:
     events: tuple[Event, ...] = field(default=())
 
 
+@dataclass(frozen=True)
+class Caution:
+    """Why a command is asked about before it is given, in staff words.
+
+    ``reason`` says what the command does or what the room shows; ``question`` asks whether to
+    give it all the same; ``ends`` is True when the command would end the game.
+    """
+
+    title: str
+    reason: str
+    question: str
+    ends: bool = False
+
+
 class Demonstration:
     """A game in the simulator, driven by staff commands and recorded step by step.
 
@@ -64,6 +86,10 @@ class Demonstration:
         self._writer: TrajectoryWriter | None = None
         self._finished: Trajectory | None = None
         self._finished_path: Path | None = None
+        #: Commands taken back by undo, the latest last: what redo gives again.
+        self._undone: list[Command] = []
+        #: Steps replayed from the file when the game was resumed (0 for a new game).
+        self.resumed = 0
 
     # --- opening ----------------------------------------------------------------------------
 
@@ -84,6 +110,7 @@ class Demonstration:
             )
             demo = cls(activity, folder, settings)
             demo._replay(steps)
+            demo.resumed = len(steps)
         except BaseException:
             writer.close()
             raise
@@ -201,6 +228,11 @@ class Demonstration:
             raise
         assert isinstance(result, StepResult)  # a simulated game's outcome
         self.log.append(LogEntry(step.index, command, result.events))
+        # Giving again what was undone is a redo; anything else starts a new line of steps.
+        if self._undone and self._undone[-1] == command:
+            self._undone.pop()
+        else:
+            self._undone.clear()
         return result
 
     def undo(self) -> Step:
@@ -211,7 +243,102 @@ class Demonstration:
             raise FacilitatorError("nothing to undo yet")
         last = self._writer.undo()
         self._replay(self._writer.steps)
+        self._undone.append(last.command)
         return last
+
+    @property
+    def redoable(self) -> Command | None:
+        """The command the last undo took back, which redo gives again (``give`` it); None if
+        there is none."""
+        return self._undone[-1] if self._undone else None
+
+    # --- asking first -----------------------------------------------------------------------
+
+    def caution(self, command: Command) -> Caution | None:
+        """Why staff should confirm ``command`` before it is given; None to give it at once.
+
+        A command the activity's rules give now is never asked about. Otherwise staff are
+        asked when the command would end the game, or when it is aimed at a player and the
+        activity's situation table gives it only in situations that do not hold now.
+        """
+        try:
+            self.check(command)
+        except FacilitatorError:
+            return None  # giving it says what is wrong
+        expected = self._expected()
+        if expected == command:
+            return None
+        obs, repertoire = self.observation, self.repertoire
+        said = describe(command, repertoire, obs)
+        label = repertoire.get(command.behavior).label
+        rules = f" The rules now say: {describe(expected, repertoire, obs)}." if expected else ""
+        situations = self._situations_for(command.behavior)
+        unmet = [s for s in situations if not s.when(obs)]
+        when = "; or when ".join(s.said for s in situations)
+        if self.would_end(command):
+            shown = (
+                f" It is for when {when}, which the room does not show now."
+                if situations and len(unmet) == len(situations)
+                else ""
+            )
+            return Caution(
+                "End the game?",
+                f"{label} ends the game.{shown}{rules}",
+                f"{said} and end the game?",
+                ends=True,
+            )
+        if command.target is None or not situations:
+            return None
+        other = self._beside_instead(situations, command)
+        if other is not None:
+            reason = f"{label} is for the player beside the robot: {other}, not "
+            reason += f"{obs.user(command.target).name}."
+        elif len(unmet) == len(situations):
+            reason = f"{label} is for when {when}, which the room does not show now."
+        else:
+            return None
+        return Caution(f"{said}?", reason + rules, f"{said} anyway?")
+
+    def would_end(self, command: Command) -> bool:
+        """True if ``command`` would end the game; tried on a copy, so the game is untouched."""
+        try:
+            trial = copy.deepcopy(self.simulator)
+        except (TypeError, copy.Error):
+            # A simulator that cannot be copied (it holds a lock, say) is rebuilt instead: the
+            # same seed and the same commands give the same game.
+            trial = self.activity.simulator()
+            s = self.settings
+            names = list(s.names) if s.names else None
+            trial.reset(seed=s.seed, players=s.players, names=names, coverage=s.coverage)
+            for step in self.steps:
+                trial.apply(step.command)
+        try:
+            return trial.apply(command).observation.done
+        except FacilitatorError:
+            return False
+
+    def _expected(self) -> Command | None:
+        """The command the activity's rules give now, or None if it states no rules."""
+        try:
+            return self.activity.instructed(self.observation)
+        except FacilitatorError:
+            return None
+
+    def _situations_for(self, behavior: str) -> tuple[Situation, ...]:
+        """The situations of the activity's table that give ``behavior`` (none without one)."""
+        table = self.activity.situations
+        if table is None:
+            return ()
+        return tuple(s for s in table.situations if s.behavior == behavior)
+
+    def _beside_instead(self, situations: Sequence[Situation], command: Command) -> str | None:
+        """The player beside the robot, when a situation holds for them but not ``command``'s."""
+        obs = self.observation
+        for s in situations:
+            if s.target is BESIDE and s.when(obs) and s.target(obs) != command.target:
+                picked = s.target(obs)
+                return obs.user(picked).name if picked is not None else None
+        return None
 
     def finish(self) -> Trajectory:
         """Save the demonstration as complete (its end line) and close the file."""

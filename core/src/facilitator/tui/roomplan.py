@@ -3,14 +3,17 @@
 The front of the room (the robot's home) is at the top, the players' row at the bottom, seats
 from left to right. Under each player come, first, what the robot observes (assistance
 request, activity state) and then, below a rule, what only the simulator knows (the true
-activity state, whether the robot could see it). The plan is made of runs of text with a
-*role* each ("robot", "request", ...); the room widget maps roles to theme styles.
+activity state, whether the robot could see it). Beside a player, the robot stands on the row
+just above them; its caption (what it did last) names the player that was aimed at. The plan
+is made of runs of text with a *role* each ("robot", "request", ...); the room widget maps
+roles to theme styles.
 """
 
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 from facilitator.models import OCCLUDED, Observation, WorldState
+from facilitator.tui.commands import aimed
 
 #: A run of text and its role; a line is a list of runs.
 Run = tuple[str, str]
@@ -137,6 +140,8 @@ def plan(
     row = round(max(0.0, min(1.0, robot.location.x / far)) * (lane - 1))
     if robot.at_user in columns:
         col = columns[robot.at_user].centre
+        # Beside a player it stands on the row just above them, however tall the room is.
+        row = lane - 1
     else:
         ys = [u.location.y for u in users]
         lo, hi = min(ys), max(ys)
@@ -146,6 +151,7 @@ def plan(
     label = f"{ROBOT} Robot"
     start = max(0, min(col - 1, width - len(label)))
     grid.put(row, start, label, "robot")
+    robot_says = _naming_target(robot_says, observation)
     if robot_says:
         # The caption goes where there is more room, so the robot itself stays in its place.
         right = width - start - len(label) - 1
@@ -181,6 +187,21 @@ def plan(
             view = ("in view" if c.width >= 7 else "view") if true.visible else "hidden"
             grid.put(top + PLAYER_LINES + 3, c.left, _fit(view, c.width), "truth")
     return grid.lines()
+
+
+def _naming_target(says: str, observation: Observation) -> str:
+    """The caption with the player the robot's last behavior aimed at, if it leaves them out.
+
+    A caption may end in an unsure mark (" ?"), which stays last.
+    """
+    last = observation.robot.last_command
+    if not says or last is None or last.target not in observation.user_ids:
+        return says
+    name = observation.user(last.target).name
+    if name in says:
+        return says
+    base, mark = (says[:-2], " ?") if says.endswith(" ?") else (says, "")
+    return aimed(base, name) + mark
 
 
 def legend(has_truth: bool) -> Sequence[str]:

@@ -5,13 +5,16 @@ PocketSphinx grammar built from the activity's phrases and the session's player 
 the microphone, found by the endpointer so staff just speak, or from WAV recordings given with
 ``--wav`` (one per press). It blocks while it listens: the Demonstrate screen calls it from a
 worker thread. Without a microphone, PortAudio or pocketsphinx it raises one clear
-:class:`~facilitator.errors.FacilitatorError`, and the keys keep working.
+:class:`~facilitator.errors.FacilitatorError`, and the keys keep working; a microphone that
+cannot be used is :class:`NoMicrophone`, whose message is short and in staff words, the
+technical reason kept apart for the message history.
 """
 
 import threading
 import time
 from collections import deque
 from collections.abc import Mapping, Sequence
+from contextlib import ExitStack
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -24,6 +27,14 @@ if TYPE_CHECKING:  # the speech package loads pocketsphinx; it is imported on fi
 
 #: How long the microphone waits for speech before giving up.
 SILENCE_S = 10.0
+
+
+class NoMicrophone(FacilitatorError):
+    """No microphone can be used on this computer; ``detail`` says why, in full."""
+
+    def __init__(self, detail: str) -> None:
+        super().__init__("No microphone here: use the keys, or type with /")
+        self.detail = detail
 
 
 class VoiceInput:
@@ -90,7 +101,11 @@ class VoiceInput:
         listener = Listener(recognizer, source="microphone")
         # Past this, any utterance begun in time would have ended (they are cut at a maximum).
         deadline = time.monotonic() + SILENCE_S + recognizer.settings.max_utterance_s
-        with Microphone(self.device) as microphone:
+        with ExitStack() as stack:
+            try:
+                microphone = stack.enter_context(Microphone(self.device))
+            except FacilitatorError as exc:
+                raise NoMicrophone(str(exc)) from None
             for block in microphone.blocks():
                 results = listener.feed(block)
                 if results:

@@ -19,8 +19,7 @@ def add_parser(
     sub: "argparse._SubParsersAction[argparse.ArgumentParser]",
 ) -> argparse.ArgumentParser:
     """Register ``facilitator ros2`` and its sub-commands."""
-    from facilitator.cli.common import add_activity
-    from facilitator_hardware.ros2 import fake
+    from facilitator.cli.common import add_activity, file_path, whole_number
 
     parser = sub.add_parser(
         "ros2",
@@ -39,15 +38,18 @@ def add_parser(
     )
     add_activity(seats)
     seats.add_argument(
-        "--players", type=int, default=None, help="seats to record (default: the activity's)"
+        "--players",
+        type=whole_number,
+        default=None,
+        help="seats to record (default: the activity's)",
     )
     seats.add_argument(
-        "-o", "--output", type=Path, required=True, metavar="FILE", help="room file to write"
+        "-o", "--output", type=file_path, required=True, metavar="FILE", help="room file to write"
     )
     seats.add_argument("--force", action="store_true", help="replace an existing room file")
     seats.add_argument(
         "--robot-file",
-        type=Path,
+        type=file_path,
         default=None,
         metavar="FILE",
         help="the robot's topics (default: robot.json beside the room file, if any)",
@@ -62,7 +64,7 @@ def add_parser(
         description="Write the robot file (topic names, arrival, speech) with every default.",
     )
     robot.add_argument(
-        "-o", "--output", type=Path, required=True, metavar="FILE", help="file to write"
+        "-o", "--output", type=file_path, required=True, metavar="FILE", help="file to write"
     )
     robot.add_argument("--force", action="store_true", help="replace an existing file")
     robot.set_defaults(ros2_run=run_robot_file)
@@ -74,9 +76,46 @@ def add_parser(
         "drives to them, and publishes its pose, goal status and camera images of the "
         "activity's simulated room. Ctrl-C ends it.",
     )
-    fake.add_arguments(fake_robot)
-    fake_robot.set_defaults(ros2_run=fake.run)
+    add_fake_arguments(fake_robot)
+    fake_robot.set_defaults(ros2_run=run_fake)
     return parser
+
+
+def add_fake_arguments(parser: argparse.ArgumentParser) -> None:
+    """The fake robot's options. Kept here, apart from the fake robot, so that building the
+    command line does not load the simulated room."""
+    from facilitator.cli.common import add_activity, file_path, whole_number
+
+    add_activity(parser)
+    parser.add_argument(
+        "--players", type=whole_number, default=None, help="players (default: the activity's)"
+    )
+    parser.add_argument(
+        "--speedup", type=float, default=10.0, metavar="X",
+        help="drive X times faster than real time (default 10)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--fps", type=float, default=15.0, help="camera frames a second (default 15)"
+    )
+    parser.add_argument(
+        "--journal", type=file_path, default=None, metavar="FILE",
+        help="write the room's events here, and replay them when started again",
+    )  # fmt: skip
+    parser.add_argument("--robot-file", type=file_path, default=None, metavar="FILE",
+                        help="topic names (default: the defaults of a Nav2 robot)")  # fmt: skip
+    parser.add_argument("--compressed", action="store_true", help="publish compressed images")
+    parser.add_argument(
+        "--distractors", type=whole_number, default=0, metavar="N",
+        help="other bright spots in every IR frame (reflections, a lamp)",
+    )  # fmt: skip
+    parser.add_argument("--parent", type=int, default=None, help=argparse.SUPPRESS)
+
+
+def run_fake(args: argparse.Namespace) -> int:
+    """Run the fake robot (:func:`facilitator_hardware.ros2.fake.run`)."""
+    from facilitator_hardware.ros2 import fake
+
+    return fake.run(args)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -87,8 +126,10 @@ def run(args: argparse.Namespace) -> int:
 
 def run_robot_file(args: argparse.Namespace) -> int:
     """Write the default robot file."""
+    from facilitator.jsonio import check_output
     from facilitator_hardware.ros2.robotfile import RobotFile, save_robot_file
 
+    check_output(args.output, overwrite=True)  # a link or a device, in the words of every writer
     save_robot_file(args.output, RobotFile(), force=args.force)
     print(f"{args.output}: the robot file with its defaults; edit the topics your robot uses")
     return 0
@@ -148,7 +189,6 @@ def run_seats(args: argparse.Namespace, ask: Callable[[str], str] = input) -> in
 
 def _check_writable(path: Path, force: bool) -> None:
     # Say so before staff drive round the room, not after.
-    if path.exists() and not force:
-        raise FacilitatorError(f"{path}: already exists; pass --force to replace it")
-    if path.exists() and not path.is_file():
-        raise FacilitatorError(f"{path}: is not a regular file; give a file name for the room")
+    from facilitator.cli.common import check_output
+
+    check_output(path, force=force)

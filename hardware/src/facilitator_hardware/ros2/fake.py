@@ -31,6 +31,7 @@ from typing import Any
 
 from facilitator.activity import Activity
 from facilitator.errors import FacilitatorError
+from facilitator.jsonio import read_bytes
 from facilitator_hardware.navigation import Pose, angle_between
 from facilitator_hardware.ros2 import qos
 from facilitator_hardware.ros2.link import RosLink
@@ -95,6 +96,7 @@ class FakeRobot:
         self.silent = {"camera": False, "ir": False}
         self.session = ""
         self.seq = 0
+        self.opened = False  # whether a game event has set the room up
         self.truth: Any = None
         self._idle_since = 0.0
         self._ticked = time.monotonic()
@@ -236,23 +238,35 @@ class FakeRobot:
             return
         if self.journal is not None:
             _append(self.journal, message.data, fresh=fresh)
-        self._apply(event)
+        problem = self._apply(event)
+        if problem is not None:
+            self._write(f"ignored room event {event.seq}: {problem}")
+            return
         self._publish_truth()
 
-    def _apply(self, event: RoomEvent) -> None:
+    def _apply(self, event: RoomEvent) -> str | None:
+        """Apply ``event`` to the room; what is wrong with it, if it cannot be applied (a game
+        the activity cannot set up, a behavior it does not have), the room left as it was."""
         with self.lock:  # frames are drawn under the lock: none shows half a change
-            if event.kind == "game" and event.game is not None:
-                game = event.game
-                self.room.reset(
-                    seed=game.seed, players=game.players, names=game.names,
-                    coverage=game.coverage,
-                )  # fmt: skip
-            elif event.command is not None:
-                self.room.witness(event.command)
+            try:
+                if event.kind == "game" and event.game is not None:
+                    game = event.game
+                    self.room.reset(
+                        seed=game.seed, players=game.players, names=game.names,
+                        coverage=game.coverage,
+                    )  # fmt: skip
+                    self.opened = True
+                elif event.command is not None and self.opened:
+                    self.room.witness(event.command)
+            except (FacilitatorError, ValueError, LookupError) as error:
+                return str(error).strip().split("\n")[0] or type(error).__name__
+            if not self.opened:  # the room has no players yet to witness anything
+                return "no game has opened yet; a game event comes first"
             self.session, self.seq = event.session, event.seq
             observation = self.room.truth().model_dump(mode="json")
             truth = RoomTruth(session=self.session, seq=self.seq, observation=observation)
             self.truth = self._string(data=truth.model_dump_json())
+        return None
 
     def _publish_truth(self) -> None:
         if self.truth is not None:
@@ -262,12 +276,20 @@ class FakeRobot:
         if self.journal is None or not self.journal.exists():
             return
         count = 0
-        for line in self.journal.read_text(encoding="utf-8").splitlines():
+        # Read as every data file is (a FIFO is refused, never waited on); a line of bytes
+        # that are not text is no event, as a line cut short is not.
+        data = read_bytes(self.journal, "a room journal")
+        for number, line in enumerate(data.split(b"\n"), start=1):
+            if not line.strip():
+                continue
             try:
                 event = RoomEvent.model_validate_json(line)
             except ValueError:
                 continue  # a line cut short when the robot was killed: it was never answered
-            self._apply(event)
+            problem = self._apply(event)
+            if problem is not None:  # as it was ignored when it came
+                self._write(f"skipped room event on line {number} of {self.journal}: {problem}")
+                continue
             count += 1
         if count:
             self._write(f"replayed {count} room events from {self.journal}")
@@ -340,35 +362,6 @@ def _append(journal: Path, line: str, *, fresh: bool) -> None:
 # --- the command --------------------------------------------------------------------------
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The fake robot's options, shared by ``facilitator ros2 fake`` and ``python -m``."""
-    from facilitator.cli.common import add_activity
-
-    add_activity(parser)
-    parser.add_argument(
-        "--players", type=int, default=None, help="players (default: the activity's)"
-    )
-    parser.add_argument(
-        "--speedup", type=float, default=10.0, metavar="X",
-        help="drive X times faster than real time (default 10)",
-    )  # fmt: skip
-    parser.add_argument(
-        "--fps", type=float, default=15.0, help="camera frames a second (default 15)"
-    )
-    parser.add_argument(
-        "--journal", type=Path, default=None, metavar="FILE",
-        help="write the room's events here, and replay them when started again",
-    )  # fmt: skip
-    parser.add_argument("--robot-file", type=Path, default=None, metavar="FILE",
-                        help="topic names (default: the defaults of a Nav2 robot)")  # fmt: skip
-    parser.add_argument("--compressed", action="store_true", help="publish compressed images")
-    parser.add_argument(
-        "--distractors", type=int, default=0, metavar="N",
-        help="other bright spots in every IR frame (reflections, a lamp)",
-    )  # fmt: skip
-    parser.add_argument("--parent", type=int, default=None, help=argparse.SUPPRESS)
-
-
 def run(args: argparse.Namespace) -> int:
     """Run the fake robot until interrupted (or until the process that started it ends)."""
     from facilitator.cli.common import activity, players
@@ -383,6 +376,11 @@ def run(args: argparse.Namespace) -> int:
         raise FacilitatorError(f"--distractors must be 0 to 50, got {args.distractors}")
     chosen = activity(args.activity)
     count = players(args.players, chosen)
+    if args.journal is not None:
+        from facilitator.jsonio import check_output
+
+        # The journal is replayed and added to, so it may exist; a link or device may not.
+        check_output(args.journal, overwrite=True)
     robot = RobotFile() if args.robot_file is None else load_robot_file(args.robot_file)
     done = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: done.set())

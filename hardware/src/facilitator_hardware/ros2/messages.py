@@ -11,6 +11,8 @@ from typing import Any, Final
 
 import numpy as np
 
+from facilitator.errors import DataFileError
+from facilitator.imagefiles import decode_image
 from facilitator.perception import Frame, FrameError
 from facilitator_hardware.navigation import NavigationStatus, Pose
 
@@ -77,8 +79,13 @@ def frame_of(message: Any, *, what: str = "camera image") -> Frame:
         return _raw_frame(message, what)
     import cv2
 
-    data = np.frombuffer(bytes(message.data), dtype=np.uint8)
-    image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+    data = bytes(message.data)
+    try:
+        # A header claiming too many pixels is refused undecoded (from a subscription's
+        # thread, so the C libraries' warnings are left to show).
+        image = decode_image(what, data, cv2.IMREAD_UNCHANGED, quiet=False) if data else None
+    except DataFileError as exc:
+        raise FrameError(str(exc)) from None
     if image is None:
         raise FrameError(f"{what}: a {message.format or 'compressed'} image OpenCV cannot decode")
     if image.ndim == 3 and image.shape[2] == 4:

@@ -12,6 +12,7 @@ from typing import Any, Final, Literal
 
 from pydantic import Field
 
+from facilitator.limits import MAX_PLAYERS
 from facilitator.models import Command, FrozenModel
 
 #: The robot's announcements to the simulated room.
@@ -30,7 +31,8 @@ class GameSetup(FrozenModel):
     """A game opening: the players seated with the materials of ``seed``."""
 
     seed: int
-    players: int = Field(ge=1)
+    # No activity seats more; a larger count would be set up before any activity refused it.
+    players: int = Field(ge=1, le=MAX_PLAYERS)
     names: tuple[str, ...] | None = None
     coverage: bool = False
 

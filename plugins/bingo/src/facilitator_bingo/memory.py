@@ -3,7 +3,8 @@
 The robot draws its numbers itself, in the order the simulator calls them for the same seed,
 so a simulated room and a robot sharing a seed call the same numbers. It remembers whether it
 greeted, how many numbers it called since its last joke, the winner it celebrated and where its
-navigation put it; perception supplies the rest (card states, assistance requests). The
+navigation put it; perception supplies the rest (card states, assistance requests), its card
+reader judging each card against the numbers this observation says were called. The
 observation built here is exactly the one the simulator produces, so a policy learned in
 simulation runs unchanged.
 
@@ -21,7 +22,7 @@ from facilitator.models import (
     RobotState,
     UserObservation,
 )
-from facilitator.perception import Frame, Perception, RequestReading, StateReader, StateReading
+from facilitator.perception import Perception, RequestReading, StateReading
 from facilitator_bingo import behaviors as b
 from facilitator_bingo import rules
 from facilitator_bingo.simulator import (
@@ -132,12 +133,6 @@ class BingoMemory(RobotMemory[BingoObservation]):
         if behavior == b.CELEBRATE and target is not None and _shows_bingo(game, target):
             return {"winner": target.id}
         return {}
-
-    def read_states(
-        self, reader: StateReader, frame: Frame, observation: BingoObservation
-    ) -> StateReading:
-        """The cards in ``frame``, judged against the numbers the robot has called."""
-        return reader.read(frame, called=_bingo(observation).called)
 
     def sense(
         self,

@@ -1,6 +1,9 @@
-"""Bingo's panel in the teaching app: the numbers called and every player's card.
+"""Bingo's panel in the teaching app: the numbers called, the count a joke waits for, and
+every player's card.
 
-Each card shows its markers against the calls: ``●`` a marker on a called number, ``✗`` a
+Under the calls, the quantity Bingo's usual rules count — numbers called since the last joke,
+"7 of 15" — so that staff see when a joke is due. Each card shows its markers against the
+calls: ``●`` a marker on a called number, ``✗`` a
 marker on a number not called yet, ``○`` a called number left unmarked. Beside the card, what
 the robot observes of it (its state, or *occluded*) stands apart from what only the simulator
 knows (the true state, and a card held out of view). Imported only when the app starts, since
@@ -14,8 +17,8 @@ from textual.widget import Widget
 from textual.widgets import Static
 
 from facilitator.models import OCCLUDED, Observation, WorldState
-from facilitator.tui.widgets.panel import ActivityPanel
-from facilitator_bingo import rules
+from facilitator.tui.widgets.panel import ActivityPanel, RuleReadings
+from facilitator_bingo import instructed, rules
 from facilitator_bingo.world import BingoObservation, BingoWorld
 
 CARD_WIDTH = 24
@@ -123,9 +126,15 @@ class CalledNumbers(Widget):
 class BingoPanel(ActivityPanel):
     """The called numbers and the players' cards, scrolled to the player the robot helps."""
 
+    # The numbers called stay at the top however far the cards scroll; on a short terminal
+    # (80×24) the legend gives its rows to the cards, so a whole card fits (the staff guide
+    # and taller terminals keep the legend). Unscoped, so the rule can read the screen's size
+    # class; every rule names the panel itself.
+    SCOPED_CSS = False
     DEFAULT_CSS = f"""
-    BingoPanel CalledNumbers {{ margin-bottom: 0; }}
+    BingoPanel CalledNumbers {{ margin-bottom: 0; dock: top; }}
     BingoPanel #legend {{ height: 2; color: $foreground-muted; margin-bottom: 1; }}
+    .-short BingoPanel #legend {{ display: none; }}
     BingoPanel Grid {{
         grid-size: 1; grid-gutter: 0 2; height: auto; grid-columns: {CARD_WIDTH};
         grid-rows: {CARD_LINES + 1};
@@ -134,6 +143,7 @@ class BingoPanel(ActivityPanel):
 
     def compose(self) -> ComposeResult:
         yield CalledNumbers()
+        yield RuleReadings(instructed.TABLE, id="readings")
         yield Static(
             f"{MARKED} marked    {WRONG} not called\n{MISSED} called, not marked",
             id="legend",
@@ -154,6 +164,8 @@ class BingoPanel(ActivityPanel):
         """Show the calls and every card after a step."""
         called = observation.called if isinstance(observation, BingoObservation) else ()
         self.query_one(CalledNumbers).show(called)
+        if isinstance(observation, BingoObservation):
+            self.query_one("#readings", RuleReadings).show(observation)
         grid = self.query_one("#cards", Grid)
         cards = list(grid.query(PlayerCard))
         if len(cards) != len(observation.users):
@@ -179,12 +191,13 @@ class BingoPanel(ActivityPanel):
             )
             if beside:
                 focus = widget
-        if focus is not self._focused_card:
-            # Beside a player: their card; back at the front: the numbers called.
-            if focus is not None:
-                self.call_after_refresh(self.scroll_to_widget, focus, animate=False)
-            else:
-                self.call_after_refresh(self.scroll_home, animate=False)
+        # Beside a player: their card, brought into view after every step (the panel's layout
+        # may have changed since the last one: a resumed game opens beside a player before the
+        # screen knows its size); back at the front: the top of the panel, once.
+        if focus is not None:
+            self.call_after_refresh(self.scroll_to_widget, focus, animate=False)
+        elif self._focused_card is not None:
+            self.call_after_refresh(self.scroll_home, animate=False)
         self._focused_card = focus
 
     _focused_card: PlayerCard | None = None

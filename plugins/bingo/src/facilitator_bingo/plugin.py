@@ -2,12 +2,11 @@
 
 from collections.abc import Callable
 
-from facilitator.activity import Activity
-from facilitator.hookspecs import hookimpl
+from facilitator.hookspecs import RegisterActivity, hookimpl
 
 
 @hookimpl
-def facilitator_register_activities(register: Callable[[Activity], None]) -> None:
+def facilitator_register_activities(register: RegisterActivity) -> None:
     """Supply the Bingo activity."""
     from facilitator_bingo.activity import BingoActivity
 

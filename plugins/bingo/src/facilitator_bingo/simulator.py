@@ -19,10 +19,12 @@ import numpy as np
 from facilitator import simulation
 from facilitator.errors import FacilitatorError
 from facilitator.models import (
+    OCCLUDED,
     Command,
     Event,
     Point,
     RobotState,
+    UserObservation,
     UserState,
     WorldState,
 )
@@ -293,6 +295,43 @@ class BingoSimulator(simulation.BaseSimulator[Player, BingoObservation]):
     def sees(self, world: WorldState, user: UserState) -> bool:
         """The robot sees a card only beside a player who asked for help and shows it."""
         return world.robot.at_user == user.id and user.assistance_request and user.visible
+
+    def observe(self) -> BingoObservation:
+        """What the robot perceives: every button, and the card of the player it is helping.
+
+        The same as the base's :meth:`Observation.from_world` of the world with :meth:`sees`
+        (the tests hold the two equal), but built from the players directly: a facilitated
+        step reads only the observation, and building the world's snapshot for it would
+        nearly double the time of a thousand games (Scenario 3).
+        """
+        users = tuple(
+            UserObservation(
+                id=p.id,
+                name=p.name,
+                seat=p.seat,
+                location=seat_location(p.seat, len(self._players)),
+                activity_state=self._seen_state(p),
+                assistance_request=p.request_since is not None,
+                request_since=p.request_since,
+            )
+            for p in self._players
+        )
+        return BingoObservation(
+            k=self.k,
+            robot=self._robot,
+            users=users,
+            done=self.done,
+            called=tuple(self._called),
+            greeted=self._greeted,
+            calls_since_joke=self._since_joke,
+            winner=self._winner,
+        )
+
+    def _seen_state(self, player: Player) -> str:
+        helping = self._robot.at_user == player.id and player.request_since is not None
+        if not (helping and player.visible):
+            return OCCLUDED
+        return rules.card_state(self._cards[player.seat], player.marked, self._called)
 
 
 #: A coverage game lasts at least this many calls, so that jokes come round more than once.

@@ -1,20 +1,31 @@
 """The Trivia activity: the repertoire, simulator, extractor, question bank and Table I."""
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, ClassVar
 
 from facilitator.activity import Activity
+from facilitator.errors import FacilitatorError
 from facilitator.models import Repertoire
+from facilitator.options import ActivityOption
 from facilitator.situations import SituationTable
 from facilitator_trivia import __version__, instructed
 from facilitator_trivia.behaviors import REPERTOIRE
 from facilitator_trivia.extractor import TriviaExtractor
-from facilitator_trivia.questions import Question
+from facilitator_trivia.questions import Question, load_bank
 from facilitator_trivia.simulator import TriviaSimulator
 from facilitator_trivia.world import TriviaObservation
 
 if TYPE_CHECKING:
     from facilitator_trivia.perception import TriviaPerception
+
+#: Staff's own questions, instead of the environment's bank or the shipped one.
+QUESTIONS = ActivityOption(
+    name="questions",
+    metavar="FILE",
+    help="ask staff's own questions, from a CSV or JSON file (check one with 'facilitator "
+    "trivia-questions FILE'; default: the file FACILITATOR_TRIVIA_QUESTIONS names, else the "
+    "questions shipped with Trivia)",
+)
 
 
 class TriviaActivity(Activity[TriviaObservation]):
@@ -32,8 +43,23 @@ class TriviaActivity(Activity[TriviaObservation]):
     )
     observation_type: ClassVar[type[TriviaObservation]] = TriviaObservation
     default_players: ClassVar[int] = 4
+    #: As many teams as there are printed card sets (and speakable team names).
+    max_players: ClassVar[int] = 6
     #: Table I, from which the instructed rules, situation labels and rows follow.
     situations: ClassVar[SituationTable[TriviaObservation]] = instructed.TABLE
+
+    def options(self) -> tuple[ActivityOption, ...]:
+        """``--questions FILE``: staff's own question bank for the games a command sets up."""
+        return (QUESTIONS,)
+
+    def with_options(self, values: Mapping[str, str]) -> "TriviaActivity":
+        """Trivia asking from the bank ``--questions`` names, checked now, row by row."""
+        unknown = sorted(set(values) - {QUESTIONS.name})
+        if unknown:
+            raise FacilitatorError(f"Trivia takes no option {unknown[0]!r}")
+        if QUESTIONS.name not in values:
+            return self
+        return TriviaActivity(load_bank(values[QUESTIONS.name]))
 
     def __init__(self, bank: Sequence[Question] | None = None) -> None:
         """Trivia asking from ``bank``, or from the environment's bank when None."""

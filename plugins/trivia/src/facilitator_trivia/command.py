@@ -6,7 +6,8 @@ Light at import: the command line is built with it for ``facilitator --help``.
 """
 
 import argparse
-from pathlib import Path
+
+from facilitator.cli.common import file_path
 
 
 def add_parser(
@@ -19,7 +20,7 @@ def add_parser(
         description="Check a Trivia question file. Play with it by setting "
         "FACILITATOR_TRIVIA_QUESTIONS=FILE for any command.",
     )
-    parser.add_argument("file", type=Path, metavar="FILE", help="questions as CSV or JSON")
+    parser.add_argument("file", type=file_path, metavar="FILE", help="questions as CSV or JSON")
     return parser
 
 

@@ -10,6 +10,10 @@ thinking); a team that has not answered when time is up is told so (Help, ANR, t
 team whose card the robot cannot read is asked to hold it up (Help, ANR, occluded). The
 feedback rows' user state is the team's answer judged against the revealed one: ``right``,
 or ``wrong`` (no answer counts as wrong).
+
+Each situation says in words when it holds, and the table lists what the rules count — the
+time left to answer, the questions asked, the teams still to praise or console — so staff
+see it while they teach.
 """
 
 from collections.abc import Callable
@@ -21,6 +25,7 @@ from facilitator.situations import (
     AR,
     BESIDE,
     LONGEST_WAITING,
+    Quantity,
     Situation,
     SituationTable,
     always,
@@ -29,6 +34,7 @@ from facilitator.situations import (
 )
 from facilitator_trivia import behaviors as b
 from facilitator_trivia import rules
+from facilitator_trivia.rules import ANSWER_TURNS
 from facilitator_trivia.world import THINKING, TriviaObservation
 
 START, INSTRUCT, ASK, WAIT, HELP, NAVIGATE, REVEAL, FEEDBACK, SCORE, SOCIALIZE, END = (
@@ -80,11 +86,36 @@ def _game_over(o: Obs) -> bool:
     return not o.question_open and o.asked >= o.rounds and o.score_announced
 
 
+def _time_left(o: Obs) -> str:
+    if not o.question_open:
+        return "no question open"
+    return f"{o.time_left} of {ANSWER_TURNS} turns"
+
+
+def _still_to_tell(o: Obs) -> str:
+    if o.correct is None:
+        return "answer not revealed yet"
+    waiting = sum(awaits_feedback(o, u.id) for u in o.users)
+    return f"{waiting} of {len(o.users)} teams"
+
+
 #: Trivia's situations in the order they are decided: the first that holds wins.
 TABLE: Final = SituationTable[Obs](
     (
-        Situation("start", lambda o: not o.greeted, label(START), b.GREETING),
-        Situation("rules", lambda o: not o.rules_explained, label(INSTRUCT), b.EXPLAIN_RULES),
+        Situation(
+            "start",
+            lambda o: not o.greeted,
+            label(START),
+            b.GREETING,
+            description="the robot has not welcomed the teams yet",
+        ),
+        Situation(
+            "rules",
+            lambda o: not o.rules_explained,
+            label(INSTRUCT),
+            b.EXPLAIN_RULES,
+            description="the rules have not been explained yet",
+        ),
         # Help the robot gives from wherever it stands comes first, so that a team holding up
         # its card is not left waiting behind a hint: when time is up, the teams without an
         # answer are told so first (the card they then hold up may be unreadable too).
@@ -94,6 +125,7 @@ TABLE: Final = SituationTable[Obs](
             label(HELP, user_state=THINKING),
             b.REMIND_TEAM,
             first_user("the first team without an answer", unanswered),
+            description="time is up and a team has no answer yet (and was not told)",
         ),
         # Then an unreadable card.
         Situation(
@@ -102,24 +134,46 @@ TABLE: Final = SituationTable[Obs](
             label(HELP, user_state=OCCLUDED),
             b.ASK_SHOW_CARD,
             first_user("the first team whose card cannot be read", occluded),
+            description="a question is open and the robot cannot read a team's card",
         ),
         Situation(
             "navigate_front",
             lambda o: o.beside is not None and not o.beside.assistance_request,
             label(NAVIGATE),
             b.NAVIGATE_TO_FRONT,
+            description="the robot is beside a team that no longer asks for help",
         ),
-        Situation("hint", _beside_requests, label(HELP, AR, THINKING), b.GIVE_HINT, BESIDE),
+        Situation(
+            "hint",
+            _beside_requests,
+            label(HELP, AR, THINKING),
+            b.GIVE_HINT,
+            BESIDE,
+            description="the robot is beside a team that pressed its button",
+        ),
         Situation(
             "navigate_team",
             lambda o: bool(o.requests),
             label(NAVIGATE, AR),
             b.NAVIGATE_TO_TEAM,
             LONGEST_WAITING,
+            description="a team pressed its button (the one that waited longest first)",
         ),
         # Time is not up yet (the row above has it) and a team is still thinking.
-        Situation("give_time", lambda o: _any(o, unanswered), label(WAIT), b.GIVE_TIME),
-        Situation("reveal", lambda o: o.question_open, label(REVEAL), b.REVEAL_ANSWER),
+        Situation(
+            "give_time",
+            lambda o: _any(o, unanswered),
+            label(WAIT),
+            b.GIVE_TIME,
+            description="time is not up yet and a team is still thinking",
+        ),
+        Situation(
+            "reveal",
+            lambda o: o.question_open,
+            label(REVEAL),
+            b.REVEAL_ANSWER,
+            description="every team has answered, or was told time is up",
+        ),
         # Praise comes before consoling, so the round ends on the teams that need cheering.
         Situation(
             "praise",
@@ -127,6 +181,7 @@ TABLE: Final = SituationTable[Obs](
             label(FEEDBACK, user_state=rules.RIGHT),
             b.PRAISE_TEAM,
             first_user("the first team that answered right", awaits_praise),
+            description="the answer is out and a team that got it right awaits praise",
         ),
         Situation(
             "console",
@@ -134,16 +189,36 @@ TABLE: Final = SituationTable[Obs](
             label(FEEDBACK, user_state=rules.WRONG),
             b.CONSOLE_TEAM,
             first_user("the first team that answered wrong or not at all", awaits_feedback),
+            description="the answer is out and a team that got it wrong awaits a kind word",
         ),
         Situation(
             "score",
             lambda o: o.correct is not None and not o.score_announced,
             label(SCORE),
             b.ANNOUNCE_SCORE,
+            description="every team has heard how it did, and the score is still to tell",
         ),
-        Situation("end", _game_over, label(END), b.CLOSE_GAME),
-        Situation("fact", lambda o: o.fact_pending, label(SOCIALIZE), b.FUN_FACT),
-        Situation("ask", always, label(ASK), b.ASK_QUESTION),
+        Situation(
+            "end",
+            _game_over,
+            label(END),
+            b.CLOSE_GAME,
+            description="the last question is over and its score announced",
+        ),
+        Situation(
+            "fact",
+            lambda o: o.fact_pending,
+            label(SOCIALIZE),
+            b.FUN_FACT,
+            description="the round is over and its fun fact is still to tell",
+        ),
+        Situation(
+            "ask",
+            always,
+            label(ASK),
+            b.ASK_QUESTION,
+            description="nothing else: the next question is due",
+        ),
     ),
     # The order a round meets them.
     display_order=(
@@ -162,6 +237,15 @@ TABLE: Final = SituationTable[Obs](
         "score",
         "fact",
         "end",
+    ),
+    quantities=(
+        Quantity(
+            "time left to answer",
+            _time_left,
+            lambda o: o.question_open and o.time_left == 0,
+        ),
+        Quantity("questions asked", lambda o: f"{o.asked} of {o.rounds}"),
+        Quantity("teams still to praise or console", _still_to_tell),
     ),
 )
 

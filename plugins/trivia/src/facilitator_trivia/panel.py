@@ -3,8 +3,10 @@
 The question shows with its four options and, once revealed, the right one marked. Each team
 has a line: its score, what the robot reads of its card (the letter, *thinking*, *waiting*
 or *occluded*), whether it asked for a hint, and — apart, in italics — what only the
-simulator knows (the letter on a card the robot cannot read). Imported only when the app
-starts, since it needs Textual.
+simulator knows (the letter on a card the robot cannot read). Under the teams, what Trivia's
+usual rules count (the time left to answer, the questions asked, the teams still to praise or
+console), so staff see what the robot will be judged on. Imported only when the app starts,
+since it needs Textual.
 """
 
 from textual.app import ComposeResult
@@ -12,7 +14,8 @@ from textual.content import Content
 from textual.widgets import Static
 
 from facilitator.models import OCCLUDED, Observation, WorldState
-from facilitator.tui.widgets.panel import ActivityPanel
+from facilitator.tui.widgets.panel import ActivityPanel, RuleReadings
+from facilitator_trivia import instructed
 from facilitator_trivia.questions import LETTERS
 from facilitator_trivia.world import ANSWERED, TriviaObservation, TriviaWorld
 
@@ -70,12 +73,13 @@ class TriviaPanel(ActivityPanel):
 
     DEFAULT_CSS = """
     TriviaPanel #question { margin-bottom: 1; }
-    TriviaPanel #teams { height: auto; }
+    TriviaPanel #teams { height: auto; margin-bottom: 1; }
     """
 
     def compose(self) -> ComposeResult:
         yield Static(id="question")
         yield Static(id="teams")
+        yield RuleReadings(instructed.TABLE, title="What the usual rules count", id="readings")
 
     def show(self, observation: Observation, world: WorldState | None) -> None:
         """Show the question and the teams after a step."""
@@ -86,6 +90,7 @@ class TriviaPanel(ActivityPanel):
         header = Content.styled("Teams", "bold")
         lines = [header] + [team_line(observation, i, truth) for i in range(len(observation.users))]
         self.query_one("#teams", Static).update(Content("\n").join(lines))
+        self.query_one("#readings", RuleReadings).show(observation)
 
 
 def make_panel() -> TriviaPanel:

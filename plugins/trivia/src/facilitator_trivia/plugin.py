@@ -2,12 +2,11 @@
 
 from collections.abc import Callable
 
-from facilitator.activity import Activity
-from facilitator.hookspecs import RegisterCommand, hookimpl
+from facilitator.hookspecs import RegisterActivity, RegisterCommand, hookimpl
 
 
 @hookimpl
-def facilitator_register_activities(register: Callable[[Activity], None]) -> None:
+def facilitator_register_activities(register: RegisterActivity) -> None:
     """Supply the Trivia activity, asking from the bank the environment names.
 
     The bank is read here, when the activity is first asked for, so a bad staff file stops

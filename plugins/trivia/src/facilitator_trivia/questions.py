@@ -17,8 +17,10 @@ first asked for, so a bad file stops a command before it starts; code that build
 """
 
 import csv
+import io
 import json
 import os
+import sys
 from collections.abc import Mapping, Sequence
 from functools import cache
 from importlib import resources
@@ -28,6 +30,7 @@ from typing import Final, Literal
 from pydantic import Field, ValidationError, field_validator
 
 from facilitator.errors import FacilitatorError
+from facilitator.jsonio import nesting_depth, read_bytes
 from facilitator.models import FrozenModel
 
 #: The environment variable that names staff's own question file.
@@ -78,6 +81,10 @@ class _Row(FrozenModel):
     def _strip(cls, value: object) -> object:
         # Spreadsheets pad cells and write "b" for "B"; an empty optional cell means none.
         if isinstance(value, str):
+            try:
+                value.encode("utf-8")
+            except UnicodeEncodeError:  # a lone surrogate, which JSON's \udXXX can write
+                raise ValueError("not text the robot can say or a file can hold") from None
             value = value.strip()
             return value or None
         return value
@@ -101,12 +108,23 @@ _WHAT_TO_DO: Final = {
 }
 
 
+#: How much of a bad cell a problem shows.
+_SHOWN: Final = 60
+#: Where csv puts the cells of a row beyond the header's columns.
+_BEYOND: Final = " beyond"
+#: Question files are a list of objects; nothing deeper is a question.
+_MAX_DEPTH: Final = 8
+
+
 def _row_problems(path: Path, row: int, exc: ValidationError) -> list[str]:
     lines = []
     for error in exc.errors():
         name = str(error["loc"][0]) if error["loc"] else "row"
         got = error.get("input")
-        given = "is missing" if got is None else f"is {got!r}"
+        shown = repr(got)
+        if len(shown) > _SHOWN:  # a cell pasted whole into another would fill the screen
+            shown = f"{shown[: _SHOWN - 1]}…"
+        given = "is missing" if got is None else f"is {shown}"
         todo = _WHAT_TO_DO.get(name, "remove it")
         lines.append(f"{path}: row {row}: field {name!r} {given}; {todo}")
     return lines
@@ -119,6 +137,14 @@ def parse_rows(
     problems: list[str] = []
     questions: list[Question] = []
     for number, fields in rows:
+        beyond = fields.get(_BEYOND)
+        if isinstance(beyond, list):
+            # An unquoted comma splits a cell in two and shifts the rest: no cell can be trusted.
+            problems.append(
+                f"{path}: row {number}: {len(beyond)} more cell{'s' if len(beyond) != 1 else ''}"
+                " than the header has columns; put a cell that holds a comma in double quotes"
+            )
+            continue
         unknown = sorted(k for k in fields if k not in FIELDS)
         if unknown:
             problems.append(
@@ -152,7 +178,19 @@ def parse_rows(
 
 
 def _csv_rows(path: Path, text: str) -> list[tuple[int, Mapping[str, object]]]:
-    reader = csv.DictReader(text.splitlines())
+    # As the csv module asks (newline=""): a line break inside a quoted cell stays in it.
+    reader = csv.DictReader(io.StringIO(text, newline=""), restkey=_BEYOND)
+    try:
+        return _read_csv(path, reader)
+    except csv.Error as exc:  # a cell beyond the csv module's limit, a stray quote
+        # The error comes before the reader counts the line it was reading.
+        raise FacilitatorError(
+            f"{path}: row {reader.line_num + 1}: not a CSV row the file can be read by ({exc}); "
+            "fix the row, or save the sheet as CSV again"
+        ) from None
+
+
+def _read_csv(path: Path, reader: csv.DictReader) -> list[tuple[int, Mapping[str, object]]]:
     header = [h.strip().lower() for h in reader.fieldnames or ()]
     missing = [f for f in _REQUIRED if f not in header]
     if missing:
@@ -164,18 +202,32 @@ def _csv_rows(path: Path, text: str) -> list[tuple[int, Mapping[str, object]]]:
     for line in reader:
         # The header is row 1, as a spreadsheet numbers it.
         number = reader.line_num
-        fields = {(k or "").strip().lower(): v for k, v in line.items() if k is not None}
+        fields = {k if k == _BEYOND else (k or "").strip().lower(): v for k, v in line.items()}
+        if not any(cell.strip() for cell in fields.get(_BEYOND) or ()):
+            fields.pop(_BEYOND, None)  # empty cells past the last column, as sheets save them
         if any(v for v in fields.values()):  # blank lines are no questions
             rows.append((number, fields))
     return rows
 
 
 def _json_rows(path: Path, text: str) -> list[tuple[int, Mapping[str, object]]]:
+    # Refused unparsed: Python's parser recurses once for every level.
+    depth = nesting_depth(text.encode("utf-8"))
+    if depth > _MAX_DEPTH:
+        raise FacilitatorError(
+            f"{path}: JSON nested {depth} deep; a question file is a list of questions, "
+            "each an object of text fields"
+        )
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise FacilitatorError(
             f"{path}: row {exc.lineno}: not valid JSON ({exc.msg}); fix the file"
+        ) from None
+    except ValueError:  # an integer of more digits than Python reads
+        raise FacilitatorError(
+            f"{path}: a number of more than {sys.get_int_max_str_digits()} digits; a question "
+            "file holds text"
         ) from None
     if not isinstance(data, list):
         raise FacilitatorError(f"{path}: row 1: expected a list of questions, one object each")
@@ -193,12 +245,14 @@ def _json_rows(path: Path, text: str) -> list[tuple[int, Mapping[str, object]]]:
 def load_bank(path: Path | str) -> tuple[Question, ...]:
     """The questions of a CSV or JSON file; :class:`FacilitatorError` naming every bad row."""
     path = Path(path)
+    # Read as every data file is: a FIFO or a device in its place is refused, never waited on.
+    raw = read_bytes(path, "a question file (CSV or JSON)")
     try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise FacilitatorError(f"{path}: no such question file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise FacilitatorError(f"{path}: cannot read the question file ({exc})") from None
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise FacilitatorError(
+            f"{path}: is not UTF-8 text ({exc.reason} at byte {exc.start})"
+        ) from None
     suffix = path.suffix.lower()
     if suffix == ".csv":
         return parse_rows(path, _csv_rows(path, text))

@@ -19,16 +19,23 @@ otherwise. Help requests come from the same IR request device as Bingo's
 (``assistance_request``).
 """
 
-from typing import Final
+from typing import Annotated, Final, Self
 
+from pydantic import Field, model_validator
+
+from facilitator.limits import MAX_COUNT
 from facilitator.models import OCCLUDED, Observation, WorldState
-from facilitator_trivia.questions import Question
+from facilitator_trivia.questions import LETTERS, Letter, Question
+from facilitator_trivia.rules import ANSWER_TURNS
 
 WAITING: Final = "waiting"
 THINKING: Final = "thinking"
 ANSWERED: Final = "answered"
 #: Every observed team state, ``occluded`` last as the core lists it apart.
 TEAM_STATES: Final = (WAITING, THINKING, ANSWERED, OCCLUDED)
+
+#: A count of questions or points, within what any game reaches.
+Count = Annotated[int, Field(ge=0, le=MAX_COUNT)]
 
 
 class TriviaObservation(Observation):
@@ -41,23 +48,47 @@ class TriviaObservation(Observation):
     ``correct`` is the right letter and ``feedback`` lists the teams already praised or
     consoled; ``reminded`` lists the teams told that time is up this round. ``scores[i]`` is
     the score of ``users[i]``. ``fact_pending`` says the round's fun fact is still to tell.
+
+    An observation read from a file is checked against the game's rules: a team state Trivia
+    knows for every team, at most ``rounds`` questions asked, the turns left within a
+    question's, letters A–D, and teams that are among the users.
     """
 
     greeted: bool = False
     rules_explained: bool = False
-    asked: int = 0
-    rounds: int = 0
+    asked: Count = 0
+    rounds: Count = 0
     question: str = ""
-    options: tuple[str, ...] = ()
+    options: tuple[str, ...] = Field(default=(), max_length=len(LETTERS))
     question_open: bool = False
-    time_left: int = 0
-    answers: tuple[str | None, ...] = ()
+    time_left: int = Field(default=0, ge=0, le=ANSWER_TURNS)
+    answers: tuple[Letter | None, ...] = ()
     reminded: tuple[str, ...] = ()
-    correct: str | None = None
+    correct: Letter | None = None
     feedback: tuple[str, ...] = ()
-    scores: tuple[int, ...] = ()
+    scores: tuple[Count, ...] = ()
     score_announced: bool = False
     fact_pending: bool = False
+
+    @model_validator(mode="after")
+    def _a_possible_game(self) -> Self:
+        for index, user in enumerate(self.users):
+            if user.activity_state not in TEAM_STATES:
+                raise ValueError(
+                    f"users[{index}].activity_state: {user.activity_state!r} is not a Trivia "
+                    f"team state ({', '.join(TEAM_STATES)})"
+                )
+        if self.asked > self.rounds:
+            raise ValueError(f"asked: {self.asked} questions asked of {self.rounds} rounds")
+        teams = len(self.users)
+        for name in ("answers", "scores"):
+            if len(getattr(self, name)) > teams:
+                raise ValueError(f"{name}: {len(getattr(self, name))} entries for {teams} teams")
+        for name in ("reminded", "feedback"):
+            strangers = [team for team in getattr(self, name) if team not in self.user_ids]
+            if strangers:
+                raise ValueError(f"{name}: {strangers[0]!r} is not one of the teams")
+        return self
 
     def answer_of(self, user_id: str) -> str | None:
         """The letter read on the card of team ``user_id``, or None."""

@@ -1,14 +1,20 @@
 """The Demonstrate screen: staff run a simulated game, command by command, and it is recorded.
 
 Commands come by key (one per behavior; a behavior aimed at a player then asks which), by
-typing a phrase with completion, or by voice (recognized in a worker thread and confirmed with
-y/n, as in the paper). With guided teaching the screen proposes the next command from the
-policy learned so far, and Enter accepts it.
+typing a phrase with completion, by voice (recognized in a worker thread and confirmed with
+y/n, as in the paper), or from the command palette (ctrl+p). With guided teaching the screen
+proposes the next command from the policy learned so far, and Enter accepts it.
+
+The line under the boxes always shows what Enter does now, key first ("Enter  Go to Ruth"),
+then the latest message; notes about the game (a correction, an undo, a save) go into the
+log of steps, and every message into the app's message history. A command that would end
+the game, or that the activity's rules give only in a situation the room does not show, is
+asked about first. The footer offers the keys of the mode the screen is in.
 """
 
 from typing import TYPE_CHECKING, ClassVar
 
-from textual import events, work
+from textual import events
 from textual.app import ComposeResult
 from textual.binding import Binding, BindingType
 from textual.containers import Horizontal, Vertical
@@ -16,47 +22,50 @@ from textual.content import Content
 from textual.screen import Screen
 from textual.suggester import SuggestFromList
 from textual.widgets import Footer, Header, Input, Static
-from textual.worker import get_current_worker
 
 from facilitator.errors import FacilitatorError
 from facilitator.models import Command
-from facilitator.tui.commands import completions, parse
-from facilitator.tui.demonstration import LogEntry
-from facilitator.tui.guidance import learn_policy
+from facilitator.tui.commands import completions, describe, parse
+from facilitator.tui.demonstration import Caution, LogEntry
 from facilitator.tui.screens.dialogs import ConfirmDialog, suggested_target
+from facilitator.tui.screens.guiding import GuidedTeaching
 from facilitator.tui.screens.voicing import VoiceCommands
 from facilitator.tui.session import ActivitySession
 from facilitator.tui.widgets.palette import BehaviorPalette
 from facilitator.tui.widgets.panel import panel_for
 from facilitator.tui.widgets.room import RoomView
+from facilitator.tui.widgets.status import StatusLine
 from facilitator.tui.widgets.steplog import StepLog
 
 if TYPE_CHECKING:
-    from facilitator.models import Trajectory
     from facilitator.policy import Decision
 
 
-def describe(command: Command, session: ActivitySession) -> str:
-    """A command in words: its behavior's title and, if aimed, the player's name."""
-    title = session.repertoire.get(command.behavior).title
-    if command.target is None or session.demonstration is None:
-        return title
-    name = session.demonstration.observation.user(command.target).name
-    return f"{title} → {name}"
-
-
-class DemonstrateScreen(VoiceCommands, Screen[None]):
+class DemonstrateScreen(GuidedTeaching, VoiceCommands, Screen[None]):
     """Demonstrate a game: the room, the activity's panel, the palette, the log of steps."""
 
     # No widget takes the keys: they go to the screen, where each behavior has its own.
     AUTO_FOCUS = ""
+    # Several keys do one thing in one mode and another in the next; check_action picks the
+    # binding of the mode, and the footer shows only those.
     BINDINGS: ClassVar[list[BindingType]] = [
         Binding(
-            "enter",
-            "accept",
-            "Accept",
-            tooltip="accept the proposed command; while asked which player, the one suggested",
+            "1",
+            "pick(1)",
+            "Player",
+            key_display="1–9",
+            tooltip="the player's number, when a behavior asks which player",
         ),
+        Binding("enter", "accept", "Accept", tooltip="give the proposed command"),
+        Binding(
+            "enter",
+            "pick_suggested",
+            "Suggested player",
+            tooltip="while asked which player, the one suggested",
+        ),
+        Binding("escape", "cancel", "Cancel", tooltip="cancel the choice of a player"),
+        Binding("escape", "leave_input", "Back to keys", tooltip="leave the typing line"),
+        Binding("enter", "nothing_to_accept", show=False),
         Binding(
             "space",
             "listen",
@@ -70,8 +79,20 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
             show=False,
             tooltip="type a command: → takes the completion, Enter gives it",
         ),
-        Binding("backspace,ctrl+z", "undo", "Undo", tooltip="undo the last step"),
         Binding("ctrl+s", "save", "Save", tooltip="save the game once it has ended"),
+        Binding("backspace,ctrl+z", "undo", "Undo", tooltip="undo the last step"),
+        Binding("ctrl+y", "redo", "Redo", tooltip="redo the step undone last"),
+        # Where the keys above do nothing now, these say why instead of staying silent.
+        Binding("ctrl+s", "unavailable('save')", show=False),
+        Binding("backspace,ctrl+z", "unavailable('undo')", show=False),
+        Binding("ctrl+y", "unavailable('redo')", show=False),
+        # ctrl+n always sets up a new game; the footer offers it once the game is saved.
+        Binding(
+            "ctrl+n",
+            "next_game",
+            "New game",
+            tooltip="set up a new game (an unfinished one can be resumed later)",
+        ),
         Binding(
             "ctrl+n",
             "new_game",
@@ -79,18 +100,10 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
             show=False,
             tooltip="set up a new game (an unfinished one can be resumed later)",
         ),
-        Binding(
-            "escape",
-            "leave_input",
-            "Back to keys",
-            show=False,
-            tooltip="cancel the choice of a player; leave the typing line",
-        ),
     ]
-    #: Keys the help lists that are not bindings: the player's number, the dialogs' answers.
+    #: Keys the help lists that are not bindings: the dialogs' answers, the panel.
     HELP_KEYS: ClassVar[list[tuple[str, str]]] = [
-        ("1 … 9", "the player's number, when a behavior asks which player"),
-        ("y / n", "answer a question (send a heard command, save the game, resume)"),
+        ("y / n", "answer a question (end the game, send a heard command, save, resume)"),
         ("Tab", "move to the activity's panel, to scroll it with ↑ ↓ (Esc comes back)"),
     ]
 
@@ -101,11 +114,9 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
         self.demo = session.demonstration
         self.keys = {key: name for name, key in session.keys.items()}
         self.proposal: Decision | None = None
-        self._generation = 0
-        self._message: Content | None = None
-        # The folder's other demonstrations, loaded once for live learning.
-        self._others: list[Trajectory] | None = None
-        self._offers: bool | None = None
+        self._mode: tuple[object, ...] = ()
+        #: The latest message (text, is it an error), shown after the keys until the next step.
+        self._message: tuple[str, bool] | None = None
         #: A behavior aimed at a player, waiting for the player's number.
         self.pending: str | None = None
 
@@ -129,34 +140,92 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
             log = StepLog(id="log")
             log.border_title = "Steps"
             yield log
-        with Horizontal(id="status"):
-            yield Static(id="proposal")
-            yield Static(id="voice")
+        # The typing line takes the status line's place while staff type (Enter then gives
+        # the typed command, not the proposal), so the room keeps every row it can.
         users = self.demo.observation.users
-        yield Input(
-            placeholder="/ to type a command, e.g. " + repr(completions(s.repertoire, users)[0]),
-            suggester=SuggestFromList(completions(s.repertoire, users), case_sensitive=False),
-            id="typed",
-        )
+        example = completions(s.repertoire, users)[0]
+        with Horizontal(id="status"):
+            yield StatusLine(id="proposal")
+            yield Input(
+                placeholder=f"type a command, e.g. {example!r} · → completes · Esc back to keys",
+                suggester=SuggestFromList(completions(s.repertoire, users), case_sensitive=False),
+                id="typed",
+            )
+            yield Static(id="voice")
         yield Footer(compact=True)
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        # The footer offers Save only once the game is over.
-        if action == "save":
-            return self.demo.done and not self.demo.finished
-        return True
+        typing = isinstance(self.focused, Input)
+        picking = self.pending is not None
+        demo = self.demo
+        keys = not typing and not picking  # the keys go to the screen, not a question
+        enabled = {
+            "accept": self.proposal is not None and keys,
+            "nothing_to_accept": self.proposal is None and keys,
+            "pick": picking,
+            "pick_suggested": picking,
+            "cancel": picking,
+            "leave_input": typing and not picking,
+            "save": demo.done and not demo.finished,
+            "undo": bool(demo.steps) and not demo.finished and not picking,
+            "redo": demo.redoable is not None and not picking,
+            "next_game": demo.finished,
+            "listen": keys and not demo.done,
+        }
+        if action == "unavailable":
+            return not enabled[str(parameters[0])]
+        return enabled.get(action, True)
+
+    def action_unavailable(self, what: str) -> None:
+        """Say why ``what`` (save, undo, redo) cannot be done now."""
+        demo = self.demo
+        if what != "save" and self.pending is not None:
+            reason = "First choose the player (Esc cancels)"
+        elif what == "save":
+            reason = "The game is not over yet; every step is already recorded"
+        elif demo.finished:
+            reason = "The game is saved; it can no longer be changed (ctrl+n: a new game)"
+        elif what == "undo":
+            reason = "Nothing to undo yet"
+        else:
+            reason = "Nothing to redo: ctrl+y gives again a step that was undone"
+        self.say(reason, error=True)
 
     def _refresh_footer(self) -> None:
-        # Rebuilding the footer costs a restyle, so only when what it offers changes.
-        offers = self.demo.done and not self.demo.finished
-        if offers != self._offers:
-            self._offers = offers
+        # Rebuilding the footer costs a restyle, so only when the mode changes.
+        demo = self.demo
+        mode = (
+            self.pending is not None,
+            isinstance(self.focused, Input),
+            self.proposal is not None,
+            demo.done,
+            demo.finished,
+            bool(demo.steps),
+            demo.redoable is not None,
+        )
+        if mode != self._mode:
+            self._mode = mode
             self.refresh_bindings()
+
+    def on_descendant_focus(self) -> None:
+        self.query_one("#status").set_class(isinstance(self.focused, Input), "-typing")
+        self._refresh_footer()
+
+    def on_descendant_blur(self) -> None:
+        self.query_one("#status").set_class(isinstance(self.focused, Input), "-typing")
+        self._refresh_footer()
 
     def on_mount(self) -> None:
         self.title = f"{self.session.activity.title} · Demonstrate"
         self._rewrite_log()
+        if self.demo.resumed:
+            self.note(
+                f"Resumed: the {self.demo.resumed} steps above were played before; "
+                f"the game carries on from step {self.demo.resumed + 1}"
+            )
         self._refresh_view()
+        # Once more when the screen knows its size: the panel's layout follows the size classes.
+        self.call_after_refresh(self._refresh_view)
         self._update_proposal()
         if self.session.guidance.enabled and self.demo.steps:
             self._relearn()
@@ -175,6 +244,20 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
         if name is not None:
             event.stop()
             self.choose(name)
+        elif char.isprintable() and char and event.key not in self.app.active_bindings:
+            event.stop()
+            self.say(self._unknown_key(char), error=True)
+
+    def _unknown_key(self, char: str) -> str:
+        if char.isdigit():
+            return (
+                f"{char} is a player's number: first press the key of a behavior aimed at a "
+                "player, then the number"
+            )
+        return (
+            f"{char!r} is not a key here: the Behaviors box lists the keys, F1 every key, "
+            "ctrl+q quits"
+        )
 
     def choose(self, behavior: str) -> None:
         """Give ``behavior``; ask for its player first if it is aimed at one."""
@@ -182,11 +265,16 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
             self.say("The game has ended: ctrl+s saves it, Backspace undoes the last step", True)
             return
         self.pending = None
+        self._message = None
         if self.session.repertoire.get(behavior).target == "user":
             self.pending = behavior
-            self._show_message()
+            self._show_status()
         else:
             self.give(Command(behavior=behavior))
+
+    def action_pick(self, seat: int) -> None:
+        """Aim the behavior waiting for a player at the one in ``seat`` (counted from 1)."""
+        self._pick_target(seat)
 
     def _pick_target(self, seat: int) -> None:
         behavior = self.pending
@@ -197,23 +285,52 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
                 return
         self.say(f"No player {seat}; press 1 to {len(self.demo.observation.users)}", error=True)
 
-    def give(self, command: Command) -> bool:
-        """Record and perform ``command``; an impossible one leaves the game as it was."""
+    def give(self, command: Command, *, confirmed: bool = False) -> bool:
+        """Record and perform ``command``; an impossible one leaves the game as it was.
+
+        A command the activity asks about (it would end the game, or the room does not show
+        its situation) is only given once staff answer yes, unless ``confirmed`` already.
+        """
+        if not confirmed:
+            caution = self.demo.caution(command)
+            if caution is not None:
+                self._ask_first(caution, command)
+                return False
         proposal = self.proposal
+        redo = command == self.demo.redoable
         try:
             self.demo.give(command)
         except FacilitatorError as exc:
             self.say(str(exc), error=True)
             return False
-        outcome = self.session.guidance.record(command, proposal)
+        outcome = self.session.record(command, proposal)
         self._message = None
-        if outcome == "corrected":
-            self.say(f"Correction noted: {describe(command, self.session)}")
-        self._append_log(self.demo.log[-1])
+        notes = []
+        if outcome == "corrected" and proposal is not None:
+            proposed = self.describe_command(proposal.command)
+            notes.append(f"✎ correction: the robot proposed {proposed}")
+        if redo:
+            notes.append("↷ redone")
+        self._append_log(self.demo.log[-1], notes)
         self._after_step()
         if self.demo.done:
             self._offer_end()
         return True
+
+    def _ask_first(self, caution: Caution, command: Command) -> None:
+        said = self.describe_command(command)
+        self._show_status()  # no longer asking which player: the question below asks now
+
+        def answered(yes: bool | None) -> None:
+            if yes:
+                self.give(command, confirmed=True)
+            else:
+                self.say(f"Not given: {said}")
+
+        question = Content.assemble(caution.reason, "\n\n", (caution.question, "bold"))
+        self.app.push_screen(
+            ConfirmDialog(caution.title, question, "y gives it · n gives nothing"), answered
+        )
 
     def _after_step(self) -> None:
         self.proposal = None
@@ -223,14 +340,27 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
             self._relearn()
 
     def action_accept(self) -> None:
-        """Give the proposed command (or, while asking for a player, aim at the suggested one)."""
+        """Give the proposed command."""
+        if self.proposal is not None:
+            self.give(self.proposal.command)
+
+    def action_nothing_to_accept(self) -> None:
+        """Say why Enter does nothing now."""
+        if self.demo.done:
+            self.say("The game has ended: ctrl+s saves it, Backspace undoes the last step", True)
+        else:
+            self.say("Nothing proposed yet: give the command with its key", error=True)
+
+    def action_pick_suggested(self) -> None:
+        """While asked which player, aim at the one suggested."""
         if self.pending is not None:
             self._pick_target(suggested_target(self.demo.observation).seat + 1)
-            return
-        if self.proposal is None:
-            self.say("No proposal yet: give the command with its key", error=True)
-            return
-        self.give(self.proposal.command)
+
+    def action_cancel(self) -> None:
+        """Cancel the command still waiting for its player."""
+        if self.pending is not None:
+            self.pending = None
+            self.say("Cancelled")
 
     def action_undo(self) -> None:
         """Take back the last step."""
@@ -239,20 +369,27 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
         except FacilitatorError as exc:
             self.say(str(exc), error=True)
             return
-        self.session.guidance.undo()
-        self._rewrite_log()
+        self.session.undo()
+        log = self.query_one("#log", StepLog)
+        log.forget(step.index)
+        said = self.describe_command(step.command)
+        self.note(f"↶ undone: step {step.index + 1}, {said} · ctrl+y redoes it")
         self._after_step()
-        self.say(f"Undone: step {step.index + 1}, {describe(step.command, self.session)}")
+
+    def action_redo(self) -> None:
+        """Give again the step undone last."""
+        command = self.demo.redoable
+        if command is None:
+            self.say("Nothing to redo: ctrl+y gives again a step that was undone", error=True)
+            return
+        self.give(command, confirmed=True)
 
     def action_type(self) -> None:
         """Move to the command line to type a command."""
         self.query_one("#typed", Input).focus()
 
     def action_leave_input(self) -> None:
-        """Back to giving commands by key; cancels a command still waiting for its player."""
-        if self.pending is not None:
-            self.pending = None
-            self.say("Cancelled")
+        """Back to giving commands by key."""
         self.set_focus(None)
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
@@ -270,41 +407,6 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
             self.choose(parsed.behavior.name)
         else:
             self.give(command)
-
-    # --- guided teaching --------------------------------------------------------------------
-
-    def _relearn(self) -> None:
-        self._generation += 1
-        self._learn(self._generation, self.demo.trajectory)
-
-    @work(thread=True, exclusive=True, group="learn")
-    def _learn(self, generation: int, current) -> None:
-        if self._others is None:
-            self._others = self.session.other_demonstrations()
-        try:
-            policy = learn_policy(self.session.activity, [*self._others, current])
-        except FacilitatorError as exc:
-            self.app.call_from_thread(self.say, f"Could not learn: {exc}", True)
-            return
-        if not get_current_worker().is_cancelled:
-            self.app.call_from_thread(self._learned, generation, policy)
-
-    def _learned(self, generation: int, policy) -> None:
-        if generation != self._generation or policy is None:
-            return
-        self.session.guidance.policy = policy
-        self._update_proposal()
-
-    def _update_proposal(self) -> None:
-        guidance = self.session.guidance
-        self.proposal = guidance.propose(self.demo.observation)
-        palette = self.query_one("#palette", BehaviorPalette)
-        palette.propose(self.proposal.command.behavior if self.proposal else None)
-        self.query_one("#palette-box").border_subtitle = (
-            guidance.summary() if guidance.enabled else ""
-        )
-        self._refresh_footer()
-        self._show_message()
 
     # --- the end of the game ----------------------------------------------------------------
 
@@ -329,97 +431,88 @@ class DemonstrateScreen(VoiceCommands, Screen[None]):
         except FacilitatorError as exc:
             self.say(str(exc), error=True)
             return
-        # Short enough for an 80-column status line; the Teach screen lists the file.
-        self.say(f"Saved: {len(trajectory)} steps. F3 teaches the robot from it · ctrl+n new game")
+        self.session.finished()
+        self.note(f"✓ saved: {len(trajectory)} steps · F3 teaches the robot from it")
         self._others = None
+        self._refresh_view()
+        self._show_status()
 
     def action_new_game(self) -> None:
         """Set up another game; this one stays resumable if unfinished."""
         self.app.new_game()  # type: ignore[attr-defined]
 
+    def action_next_game(self) -> None:
+        """Set up the next game, once this one is saved."""
+        self.action_new_game()
+
     # --- drawing ----------------------------------------------------------------------------
 
     def describe_command(self, command: Command) -> str:
-        """``command`` in words, with the player's name."""
-        return describe(command, self.session)
+        """``command`` in staff words, with the player's name."""
+        return describe(command, self.session.repertoire, self.demo.observation)
 
     def say(self, message: str, error: bool = False) -> None:
-        """Show a one-line message in the status bar until the next step.
+        """Show a message after the proposal until the next step; keep it in the history."""
+        self.session.messages.add(message, "error" if error else "note")
+        self._message = (message, error)
+        self._show_status()
 
-        A message too long for the line is also shown whole in a notification.
-        """
-        self._message = Content.styled(message, "bold $text-error" if error else "bold")
-        self._show_message()
-        if len(message) > self.query_one("#proposal", Static).size.width:
-            self.app.notify(message, severity="error" if error else "information", timeout=8)
+    def note(self, text: str) -> None:
+        """Add a note about the game to the log of steps (and to the message history)."""
+        self.session.messages.add(text)
+        self.query_one("#log", StepLog).add(Content.styled(text, "italic $text-secondary"))
 
-    def _show_message(self) -> None:
-        target = self.query_one("#proposal", Static)
+    def _show_status(self) -> None:
         self._refresh_footer()
+        status = self.query_one("#proposal", StatusLine)
+        message = self._message
+        demo = self.demo
         if self.pending is not None:
-            users = self.demo.observation.users
-            suggested = suggested_target(self.demo.observation)
-            title = self.session.repertoire.get(self.pending).title
-            target.update(
-                Content.assemble(
-                    (f"{title}: which player? ", "bold $text-primary"),
-                    (f"1–{len(users)}", "bold reverse"),
-                    " · ",
-                    ("Enter", "bold reverse"),
-                    f" {suggested.seat + 1} {suggested.name} · ",
-                    ("Esc", "bold reverse"),
-                    " cancel",
-                ),
-                layout=False,
+            suggested = suggested_target(demo.observation)
+            status.asking(
+                self.session.repertoire.get(self.pending).label,
+                len(demo.observation.users),
+                f"{suggested.seat + 1} {suggested.name}",
+                message,
             )
-            return
-        if self._message is not None:
-            target.update(self._message, layout=False)
-            return
-        if self.proposal is None:
-            hint = "Game over: ctrl+s saves it" if self.demo.done else "Give a command by its key"
-            target.update(Content.styled(hint, "$foreground-muted"), layout=False)
-            return
-        p = self.proposal
-        style = "bold $text-warning" if p.unsure else "bold $text-success"
-        why = " (unsure: new situation)" if p.unseen else " (unsure)" if p.unsure else ""
-        target.update(
-            Content.assemble(
-                "Proposed: ",
-                (describe(p.command, self.session), style),
-                (why, style),
-                "  ",
-                ("Enter", "bold reverse"),
-                " accepts",
-            ),
-            layout=False,
-        )
+        elif demo.finished:
+            status.saved(message)
+        elif demo.done:
+            status.ended(message)
+        elif self.proposal is not None:
+            p = self.proposal
+            # A proposal says where it comes from (as you did, learned, the usual rule).
+            why = getattr(p, "reason", "") or ("unsure" if p.unsure else "")
+            status.proposing(self.describe_command(p.command), why, p.unsure, message)
+        else:
+            status.idle(self.session.guidance.enabled, message)
 
     def _refresh_view(self) -> None:
         demo = self.demo
         last = demo.observation.robot.last_command
-        says = describe(last, self.session) if last else ""
+        says = self.describe_command(last) if last else ""
         self.query_one("#room", RoomView).show(demo.observation, demo.world, says)
         self.query_one("#panel").show(demo.observation, demo.world)  # type: ignore[attr-defined]
         game = "coverage" if demo.settings.coverage else "random"
-        sub_title = f"seed {demo.settings.seed} · {game} game" + (
-            " · saved" if demo.finished else ""
-        )
+        # Where it carried on is in the log of steps; the title has room for the word only.
+        resumed = " · resumed" if demo.resumed else ""
+        saved = " · saved" if demo.finished else ""
+        sub_title = f"seed {demo.settings.seed} · {game} game{resumed}{saved}"
         if self.sub_title != sub_title:  # the header lays itself out again on each change
             self.sub_title = sub_title
         self.query_one("#log", StepLog).border_title = f"Steps · {len(demo.steps)}"
         self._refresh_footer()
 
-    def _append_log(self, entry: LogEntry) -> None:
-        parts = [
-            Content.assemble(
-                (f"{entry.index + 1:>3} ", "bold"), (describe(entry.command, self.session), "bold")
-            )
-        ]
+    def _append_log(self, entry: LogEntry, notes: list[str] | None = None) -> None:
+        said = self.describe_command(entry.command)
+        parts = [Content.assemble((f"{entry.index + 1:>3} ", "bold"), (said, "bold"))]
         for event in entry.events:
             style = "italic" if event.kind == "speech" else "$foreground-muted"
             parts.append(Content.styled("    " + event.text, style))
-        self.query_one("#log", StepLog).add(Content("\n").join(parts))
+        for text in notes or ():
+            self.session.messages.add(f"step {entry.index + 1}: {text}")
+            parts.append(Content.styled("    " + text, "italic $text-secondary"))
+        self.query_one("#log", StepLog).add(Content("\n").join(parts), key=entry.index)
 
     def _rewrite_log(self) -> None:
         self.query_one("#log", StepLog).clear()

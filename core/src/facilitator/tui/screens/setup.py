@@ -10,6 +10,7 @@ from textual.screen import Screen
 from textual.widgets import Button, Footer, Header, Input, Label, Static
 
 from facilitator.errors import FacilitatorError
+from facilitator.limits import MAX_PLAYERS, MAX_SEED
 from facilitator.tui.demonstration import SessionSettings
 from facilitator.tui.session import ActivitySession, new_seed
 from facilitator.tui.widgets.choice import Choice, TickBox
@@ -19,17 +20,26 @@ GAMES = ("Random game", "Coverage game: every situation occurs")
 
 
 def read_settings(
-    demonstrator: str, players: str, names: str, coverage: bool, seed: str
+    demonstrator: str,
+    players: str,
+    names: str,
+    coverage: bool,
+    seed: str,
+    *,
+    most: int = MAX_PLAYERS,
 ) -> SessionSettings:
-    """Checked settings from the form's text; one clear error naming the field otherwise."""
+    """Checked settings from the form's text; one clear error naming the field otherwise.
+
+    ``most`` is the most players the activity allows, as on the command line.
+    """
     try:
         count = int(players)
     except ValueError:
         raise FacilitatorError(
             f"Players: {players.strip()!r} is not a number; type e.g. 4"
         ) from None
-    if not 1 <= count <= 12:
-        raise FacilitatorError(f"Players: {count} is out of range; choose 1 to 12")
+    if not 1 <= count <= most:
+        raise FacilitatorError(f"Players: {count} is out of range; choose 1 to {most}")
     given = tuple(n.strip() for n in names.split(",") if n.strip())
     if given and len(given) != count:
         raise FacilitatorError(
@@ -41,8 +51,8 @@ def read_settings(
         number = int(seed)
     except ValueError:
         raise FacilitatorError(f"Seed: {seed.strip()!r} is not a whole number") from None
-    if number < 0:
-        raise FacilitatorError("Seed: must be 0 or more")
+    if not 0 <= number <= MAX_SEED:
+        raise FacilitatorError(f"Seed: must be 0 to {MAX_SEED}")
     return SessionSettings(
         demonstrator=demonstrator.strip() or "staff",
         players=count,
@@ -96,7 +106,9 @@ class SetupScreen(Screen[None]):
                 yield Label("Guidance")
                 yield TickBox(
                     "Propose commands from what the robot learned so far",
-                    value=self.session.options.guided,
+                    value=self.session.options.guided
+                    if self.session.guided is None
+                    else self.session.guided,
                     id="guided",
                 )
             yield Static("", id="error")
@@ -121,7 +133,8 @@ class SetupScreen(Screen[None]):
                 ),
                 id="hint",
             )
-        yield Footer(compact=True)
+        # At 80 columns the keys of the form fill the footer; the palette is in the help.
+        yield Footer(compact=True, show_command_palette=False)
 
     def on_mount(self) -> None:
         self.title = self.session.activity.title
@@ -147,6 +160,7 @@ class SetupScreen(Screen[None]):
                 self.query_one("#names", Input).value,
                 self.query_one("#game", Choice).index == 1,
                 self.query_one("#seed", Input).value,
+                most=min(self.session.activity.max_players, MAX_PLAYERS),
             )
         except FacilitatorError as exc:
             self.query_one("#error", Static).update(Content.styled(str(exc), "bold $text-error"))

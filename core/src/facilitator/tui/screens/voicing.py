@@ -2,7 +2,9 @@
 
 As in the paper, a recognized command is shown for staff to confirm before it is sent; the
 speech package's :class:`~facilitator.speech.confirm.ConfirmationFlow` decides what each
-utterance or answer does, and this mixin acts on its events.
+utterance or answer does, and this mixin acts on its events. A heard command the activity
+would ask about (it ends the game, or the room does not show its situation) says why in the
+same yes/no question, so staff answer once.
 """
 
 from typing import TYPE_CHECKING
@@ -13,6 +15,7 @@ from textual.widgets import Static
 
 from facilitator.errors import FacilitatorError
 from facilitator.tui.screens.dialogs import ConfirmDialog
+from facilitator.tui.voice import NoMicrophone
 
 if TYPE_CHECKING:
     from textual.screen import Screen
@@ -39,13 +42,15 @@ class VoiceCommands(_Host):
         demo: Demonstration
 
         def say(self, message: str, error: bool = False) -> None: ...
-        def give(self, command: Command) -> bool: ...
+        def give(self, command: Command, *, confirmed: bool = False) -> bool: ...
         def describe_command(self, command: Command) -> str: ...
         def action_undo(self) -> None: ...
         def action_new_game(self) -> None: ...
 
     flow = None  # the speech confirmation flow, made on first use
     listening = False
+    #: The heard command whose caution was already in its yes/no question.
+    cautioned: "Command | None" = None
 
     def action_listen(self) -> None:
         """Listen for one spoken command (in a worker); a command is then confirmed y/n.
@@ -71,13 +76,15 @@ class VoiceCommands(_Host):
         try:
             result = voice.listen(self.session.repertoire, users)
         except FacilitatorError as exc:
-            self.app.call_from_thread(self._heard_error, str(exc))
+            self.app.call_from_thread(self._heard_error, exc)
             return
         self.app.call_from_thread(self._heard, result)
 
-    def _heard_error(self, message: str) -> None:
+    def _heard_error(self, exc: FacilitatorError) -> None:
         self._stopped_listening()
-        self.say(message, error=True)
+        if isinstance(exc, NoMicrophone):  # the full reason is for whoever sets the computer up
+            self.session.messages.add(f"microphone: {exc.detail}", "error")
+        self.say(str(exc), error=True)
 
     def _heard(self, result) -> None:
         self._stopped_listening()
@@ -100,15 +107,18 @@ class VoiceCommands(_Host):
     def voice_flow_event(self, event) -> None:
         """Act on what the confirmation flow says: ask, send, drop, or pass on a control word."""
         if event.kind == "proposed":
+            caution = self.demo.caution(event.command)
+            self.cautioned = event.command if caution is not None else None
             question = Content.assemble(
                 "Heard ",
                 (f"“{event.heard}”", "italic"),
                 "\n→ ",
                 (self.describe_command(event.command), "bold"),
+                ("\n\n" + caution.reason) if caution is not None else "",
             )
             self.app.push_screen(
                 ConfirmDialog(
-                    "Voice command",
+                    caution.title if caution is not None else "Voice command",
                     question,
                     f"confidence {event.confidence:.0%} · send it? (Space: answer by voice)",
                     speak=True,
@@ -116,12 +126,15 @@ class VoiceCommands(_Host):
                 self._confirmed,
             )
         elif event.kind == "accepted":
-            self.give(event.command)
+            self.give(event.command, confirmed=event.command == self.cautioned)
+            self.cautioned = None
         elif event.kind == "control":
             actions = {"undo": self.action_undo, "new_game": self.action_new_game}
             actions.get(event.control, lambda: self.say(event.prompt))()
-        else:  # dropped, not understood, nothing waiting
-            self.say(event.prompt, error=event.kind != "dropped")
+        elif event.kind == "dropped":
+            self.say(f"Dropped: {self.describe_command(event.command)}")
+        else:  # not understood, nothing waiting
+            self.say(event.prompt, error=True)
 
     def _confirmed(self, answer: bool | None) -> None:
         if answer is None:  # staff chose to say yes or no

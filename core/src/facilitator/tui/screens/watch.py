@@ -1,7 +1,10 @@
 """The Watch screen: the robot facilitates simulated games with the learned policy.
 
-Step, play, pause and speed; the Table I tally grows live, and decisions the policy is unsure
-of (a situation the demonstrations never showed, thin or mixed support) are highlighted.
+Step, play, pause and speed. Each decision is judged first against the teacher — ``✓ as
+you`` where the robot did what the teacher did in the same observed facts, ``✗ you did …``
+where it did not — and then against the activity's usual rules, named beside it where they
+differ. A decision the teacher's games never showed (or showed both ways) is marked unsure.
+The table tallies both, situation by situation.
 """
 
 from typing import TYPE_CHECKING, ClassVar
@@ -14,9 +17,11 @@ from textual.screen import Screen
 from textual.timer import Timer
 from textual.widgets import Footer, Header, Static
 
+from facilitator.models import Command, Observation
+from facilitator.tui.commands import describe
 from facilitator.tui.screens.teach import EVALUATION_SEED
 from facilitator.tui.session import ActivitySession
-from facilitator.tui.watching import Watched, WatchRun
+from facilitator.tui.watching import Watched, WatchRun, teacher_of
 from facilitator.tui.widgets.panel import panel_for
 from facilitator.tui.widgets.room import RoomView
 from facilitator.tui.widgets.steplog import StepLog
@@ -70,7 +75,7 @@ class WatchScreen(Screen[None]):
             yield panel
         with Horizontal(id="bottom"):
             tally = TallyTable(s.repertoire, compact=True, id="tally")
-            tally.border_title = "Table I so far"
+            tally.border_title = "As you did · the usual rules (Table I)"
             tally.can_focus = False
             yield tally
             log = StepLog(id="decisions")
@@ -111,8 +116,15 @@ class WatchScreen(Screen[None]):
             self._status()
             return
         a = self.session.activity
+        # A policy read from a file does not say which games taught it: the folder's games do.
+        games = [r.trajectory for r in self.session.folder.recordings() if r.trajectory]
         self.runner = WatchRun(
-            a, self.policy, games=GAMES, players=a.default_players, seed=EVALUATION_SEED
+            a,
+            self.policy,
+            games=GAMES,
+            players=a.default_players,
+            seed=EVALUATION_SEED,
+            teacher=teacher_of(a, self.policy, games),
         )
         self.last = None
         self._draw()
@@ -171,19 +183,37 @@ class WatchScreen(Screen[None]):
         record = watched.record
         d = record.decision
         assert d is not None  # the policy decides every watched step
-        behaviors = self.session.repertoire
-        target = f" → {record.observation.user(d.command.target).name}" if d.command.target else ""
         parts = [
             Content(f"g{record.game + 1} {record.observation.k:>3} "),
-            Content.styled(behaviors.get(d.command.behavior).title + target, "bold"),
+            Content.styled(self._said(record.command, record.observation), "bold"),
         ]
-        if not record.success:
-            expected = behaviors.get(record.expected.behavior).title
-            parts.append(Content.styled(f"  ✗ expected {expected}", "bold $text-error"))
-        if d.unsure:
-            why = "new situation" if d.unseen else f"support {d.support}, {d.purity:.0%} agree"
+        verdict = watched.verdict
+        if verdict is not None and verdict.seen:
+            if verdict.agrees:
+                parts.append(Content.styled("  ✓ as you", "bold $text-success"))
+            else:
+                taught = verdict.taught
+                did = self._said(taught, record.observation) if taught else "otherwise"
+                parts.append(Content.styled(f"  ✗ you did {did}", "bold $text-error"))
+        if watched.unsure:
+            if verdict is None:
+                why = "new situation" if d.unseen else f"support {d.support}, {d.purity:.0%} agree"
+            elif not verdict.seen:
+                why = "new to your games"
+            else:
+                why = f"you did different things here ({d.purity:.0%} alike)"
             parts.append(Content.styled(f"  ? unsure: {why}", "bold $text-warning"))
+        if not record.success:
+            # The activity's usual rules come second, and a teacher may differ from them.
+            usual = self.session.repertoire.get(record.expected.behavior).label
+            style = "bold $text-error" if verdict is None else "$foreground-muted"
+            said = "expected" if verdict is None else "usual rule:"
+            parts.append(Content.styled(f"  {said} {usual}", style))
         self.query_one("#decisions", StepLog).add(Content("").join(parts))
+
+    def _said(self, command: Command, observation: Observation) -> str:
+        """A command as the log says it, in staff words: "Go to Ruth"."""
+        return describe(command, self.session.repertoire, observation)
 
     def _draw(self) -> None:
         run = self.runner
@@ -191,16 +221,15 @@ class WatchScreen(Screen[None]):
             return
         says = ""
         if self.last is not None:
-            d = self.last.record.decision
-            assert d is not None
-            says = self.session.repertoire.get(d.command.behavior).title + (
-                " ?" if d.unsure else ""
+            record = self.last.record
+            says = self._said(record.command, record.observation) + (
+                " ?" if self.last.unsure else ""
             )
         self.query_one("#room", RoomView).show(run.observation, run.world, says)
         self.query_one("#panel").show(run.observation, run.world)  # type: ignore[attr-defined]
         table = self.query_one("#tally", TallyTable)
         lines = run.tally.lines()
-        table.show(lines)
+        table.show(lines, taught=run.taught if run.teacher is not None else None)
         table.border_subtitle = footnote(line.assistance_request for line in lines)
         if self.last is not None:  # the cursor follows the situation just tallied
             label = self.last.record.label
@@ -228,13 +257,17 @@ class WatchScreen(Screen[None]):
             return
         state = "finished" if run.finished else "playing" if self.timer else "paused"
         game = min(run.game + 1, run.games)
-        tally = run.tally
+        tally, taught = run.tally, run.taught
         unsure_style = "bold $text-warning" if run.unsure else ""
+        judged = ""
+        if run.teacher is not None and taught.steps:
+            judged = f" · as you did {taught.rate:.0%} of {taught.steps}"
         status.update(
             Content.assemble(
                 f"game {game}/{run.games} · step {run.observation.k} · "
                 f"{state} at {self.speed} steps/s (+/-)",
-                f" · {tally.success_rate:.0%} as expected" if tally.steps else "",
+                judged,
+                f" · usual rules {tally.success_rate:.0%}" if tally.steps else "",
                 " · ",
                 (f"{run.unsure} unsure", unsure_style),
             )

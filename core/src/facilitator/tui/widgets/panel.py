@@ -4,9 +4,15 @@ A plugin registers a factory through the ``facilitator_register_panels`` hook; t
 returns an :class:`ActivityPanel`. :class:`GenericPanel` serves activities that supply none:
 it lists the fields the activity adds to the observation, and apart from them the fields only
 the simulator's world state holds.
+
+Every panel shows what the activity's usual rules count (:class:`RuleReadings`: "numbers
+called since the last joke: 7 of 15"), so staff see what the robot will be judged on while
+they teach: the generic panel from the activity's situation table, a plugin's panel by
+composing a :class:`RuleReadings` of its own table.
 """
 
 from collections.abc import Callable, Mapping
+from typing import Any
 
 from textual.containers import VerticalScroll
 from textual.content import Content
@@ -14,6 +20,7 @@ from textual.widgets import Static
 
 from facilitator.activity import Activity
 from facilitator.models import Observation, WorldState
+from facilitator.situations import Reading, SituationTable
 
 
 class ActivityPanel(VerticalScroll):
@@ -28,20 +35,68 @@ class ActivityPanel(VerticalScroll):
         raise NotImplementedError
 
 
+def reading_lines(readings: tuple[Reading, ...]) -> list[Content]:
+    """One line per reading: ``numbers called since the last joke: 15 of 15 · due``."""
+    lines = []
+    for r in readings:
+        value = Content.styled(r.value, "bold $text-warning" if r.due else "bold")
+        due = Content.styled(" · due", "bold $text-warning") if r.due else Content("")
+        lines.append(Content.assemble(f"{r.label}: ", value, due))
+    return lines
+
+
+class RuleReadings(Static):
+    """What the activity's usual rules count, updated with every observation.
+
+    Empty (and taking no room) for a table that counts nothing.
+    """
+
+    DEFAULT_CSS = """
+    RuleReadings { height: auto; color: $foreground; }
+    """
+
+    def __init__(
+        self, table: "SituationTable[Any] | None", *, title: str = "", **kwargs: Any
+    ) -> None:
+        super().__init__(**kwargs)
+        self.table = table
+        self.title = title
+        self.display = bool(table is not None and table.quantities)
+        #: The readings shown last.
+        self.readings: tuple[Reading, ...] = ()
+
+    def show(self, observation: Observation) -> None:
+        """Show the quantities' values in ``observation``."""
+        if self.table is None or not self.table.quantities:
+            return
+        readings = self.table.readings(observation)
+        if readings != self.readings:
+            self.readings = readings
+            head = [Content.styled(self.title, "bold")] if self.title else []
+            self.update(Content("\n").join([*head, *reading_lines(readings)]))
+
+
 def _value(value: object, limit: int = 200) -> str:
     text = ", ".join(map(str, value)) if isinstance(value, tuple | list) else str(value)
     return text if len(text) <= limit else text[: limit - 1] + "…"
 
 
 class GenericPanel(ActivityPanel):
-    """Every field an activity adds to the core models, observed and simulator-only apart."""
+    """Every field an activity adds to the core models, observed and simulator-only apart,
+    and what the activity's usual rules count."""
+
+    def __init__(self, activity: Activity | None = None, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.table = activity.situations if activity is not None else None
 
     def compose(self):
+        yield RuleReadings(self.table, title="What the usual rules count", id="readings")
         yield Static(id="observed")
         yield Static(id="truth")
 
     def show(self, observation: Observation, world: WorldState | None) -> None:
         """List the activity's own fields, the simulator-only ones apart."""
+        self.query_one("#readings", RuleReadings).show(observation)
         seen = {k: v for k, v in observation if k not in Observation.model_fields}
         lines = [Content.styled("What the robot observes", "bold")]
         lines += [Content.assemble((f"{k}: ", "bold"), _value(v)) for k, v in seen.items()]
@@ -70,4 +125,4 @@ def panel_for(activity: Activity, factories: Mapping[str, Callable[[], object]])
         panel = factory()
         if isinstance(panel, ActivityPanel):
             return panel
-    return GenericPanel()
+    return GenericPanel(activity)

@@ -1,7 +1,8 @@
 """A log of the latest steps, newest at the bottom, drawn to fit its box.
 
 It never scrolls or grows, so adding a step repaints the log alone, with no new layout of the
-screen: the room view stays quick to update after each key.
+screen: the room view stays quick to update after each key. An entry may carry a key (the
+step's index), so that the entry of a step taken back can be removed while notes stay.
 """
 
 from collections import deque
@@ -34,15 +35,25 @@ class StepLog(Widget):
     def __init__(self, **kwargs) -> None:
         super().__init__(**kwargs)
         self.entries: deque[Content] = deque(maxlen=KEEP)
+        self._keys: deque[int | None] = deque(maxlen=KEEP)
 
-    def add(self, entry: Content) -> None:
-        """Append an entry (lines separated by newlines)."""
+    def add(self, entry: Content, key: int | None = None) -> None:
+        """Append an entry (lines separated by newlines), under ``key`` if given."""
         self.entries.append(entry)
+        self._keys.append(key)
+        self.refresh()
+
+    def forget(self, key: int) -> None:
+        """Drop the entries added under ``key``."""
+        kept = [(e, k) for e, k in zip(self.entries, self._keys, strict=True) if k != key]
+        self.entries = deque((e for e, _ in kept), maxlen=KEEP)
+        self._keys = deque((k for _, k in kept), maxlen=KEEP)
         self.refresh()
 
     def clear(self) -> None:
         """Forget every entry."""
         self.entries.clear()
+        self._keys.clear()
         self.refresh()
 
     def render(self) -> Content:

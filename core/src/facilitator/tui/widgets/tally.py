@@ -3,6 +3,12 @@
 On a wide terminal the situation takes the paper's three columns (activity state, request,
 user state) and behaviors go by their titles; on a narrow one (80 columns) the situation is
 one column and behaviors go by their short names, so that every column fits.
+
+Beside the activity's usual rules (``Usual``: how often the robot did what they expect), the
+``As you`` column says how often it did what the teacher did in the same observed facts, of
+the steps whose facts the teacher's games showed. The live table of the Watch screen puts it
+first and marks a row only where the robot did not do what the teacher did: a teacher whose
+style differs from the usual rules sees the robot following them, not a column of misses.
 """
 
 from collections.abc import Iterable, Sequence
@@ -12,15 +18,18 @@ from textual.widget import Widget
 from textual.widgets import DataTable
 
 from facilitator.models import Repertoire
-from facilitator.tally import TableLine
+from facilitator.tally import TableLine, TaughtTally
 
-# Success and instances first, so that a narrow terminal still shows them without scrolling.
-COLUMNS = ("Success", "N", "Activity state", "Request", "User state", "Expected", "Executed")
-NARROW_COLUMNS = ("Success", "N", "Situation", "Expected", "Executed")
-#: The compact table (live, beside the room) puts the situation in one column; on a narrow
-#: terminal it leaves out the expected behavior, which the decisions beside it name on a miss.
-COMPACT_COLUMNS = ("Success", "N", "Situation", "Expected")
-COMPACT_NARROW_COLUMNS = ("Success", "N", "Situation")
+# The usual rules' success and instances first, so that a narrow terminal still shows them.
+COLUMNS = (
+    "Usual", "N", "As you", "Activity state", "Request", "User state", "Expected", "Executed",
+)  # fmt: skip
+NARROW_COLUMNS = ("Usual", "N", "As you", "Situation", "Expected", "Executed")
+#: The compact table (live, beside the room) judges by the teacher first and puts the
+#: situation in one column; on a narrow terminal it leaves out the expected behavior, which
+#: the decisions beside it name on a miss.
+COMPACT_COLUMNS = ("As you", "Usual", "N", "Situation", "Expected")
+COMPACT_NARROW_COLUMNS = ("As you", "Usual", "N", "Situation")
 #: From this terminal width on, behaviors go by their titles; below it by their short names.
 WIDE = 110
 #: The paper's abbreviations of the assistance-request state (AR: assistance required, ANR:
@@ -110,8 +119,17 @@ class TallyTable(DataTable):
         """A behavior as the table names it: its title when there is room, else its name."""
         return behavior_label(self, self.titles, behavior)
 
-    def show(self, lines: Sequence[TableLine], highlight_misses: bool = True) -> None:
-        """Replace the rows with ``lines``."""
+    def show(
+        self,
+        lines: Sequence[TableLine],
+        highlight_misses: bool = True,
+        taught: TaughtTally | None = None,
+    ) -> None:
+        """Replace the rows with ``lines``; ``taught`` judges the same steps by the teacher.
+
+        A row is marked where the robot did not do what the teacher did (without ``taught``:
+        where it did not do what the usual rules expect).
+        """
         columns = self.columns_now()
         set_columns(self, columns)
         where = situations(
@@ -119,15 +137,21 @@ class TallyTable(DataTable):
         )
         for line, situation in zip(lines, where, strict=True):
             rate = f"{line.success_rate:.0%}" if line.instances else "—"
+            as_you, missed = as_taught(line, taught)
             style = ""
-            if highlight_misses and line.instances and line.success_rate < 1.0:
-                style = "bold $text-error"
+            if highlight_misses and line.instances:
+                if taught is not None:
+                    style = "bold $text-error" if missed else ""
+                elif line.success_rate < 1.0:
+                    style = "bold $text-error"
             expected = self.title(line.expected_behavior)
             executed = self.title(line.executed_behavior) if line.instances else "—"
+            count = str(line.instances)
             if columns == COLUMNS:
                 cells: tuple[str, ...] = (
                     rate,
-                    str(line.instances),
+                    count,
+                    as_you,
                     line.activity_state,
                     line.assistance_request,
                     line.user_activity_state.replace("_", " "),
@@ -136,13 +160,23 @@ class TallyTable(DataTable):
                 )
             elif columns == NARROW_COLUMNS:
                 same = line.instances and line.executed_behavior == line.expected_behavior
-                cells = (
-                    rate,
-                    str(line.instances),
-                    situation,
-                    expected,
-                    "same" if same else executed,
-                )
+                cells = (rate, count, as_you, situation, expected, "same" if same else executed)
             else:
-                cells = (rate, str(line.instances), situation, expected)[: len(columns)]
+                cells = (as_you, rate, count, situation, expected)[: len(columns)]
             self.add_row(*(themed(self, c, style) for c in cells))
+
+
+def as_taught(line: TableLine, taught: TaughtTally | None) -> tuple[str, bool]:
+    """The ``As you`` cell of a Table I line, and whether the robot did otherwise than the
+    teacher on some step of it.
+
+    ``12/12``: of the 12 steps whose facts the teacher's games showed, the robot did as they
+    did on 12; ``new``: the teacher's games showed none of its steps; ``—``: no step, or no
+    teacher to judge by.
+    """
+    if taught is None or not line.instances:
+        return "—", False
+    agreed, judged, _ = taught.of(line)
+    if not judged:
+        return "new", False
+    return f"{agreed}/{judged}", agreed < judged

@@ -5,6 +5,8 @@ with the card's own drawing at that size (its template). Then:
 
 - **printed lines** must show along their length: markers lie inside their cells, so a line
   that fades means something lies across the card;
+- **the paper just outside the grid** must look like paper (or the header): a finger reaching
+  in from the side crosses it, even where only a sliver of it lies on the cells;
 - **markers** are blobs that differ from the paper — colourful, darker than the paper around
   them, or print tinted red — and are round, red to pink, of a marker's size, inside one cell,
   and do not go on past its border (a fingertip does: its finger follows);
@@ -20,6 +22,7 @@ pixels, and its brightness around each pixel (a lamp's spot, a shadow) from a co
 filter; a dim, noisy view is smoothed more.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Final
 
@@ -88,6 +91,13 @@ class GridReading:
     problem: str | None = None
     contrast: float = 0.0
     missing_edges: float = 0.0
+
+
+def name_cells(cells: Sequence[tuple[int, int]]) -> str:
+    """Cells given as (row, column) in words, counted from 1: "cells (5, 1), (5, 2)"."""
+    names = ", ".join(f"({row + 1}, {column + 1})" for row, column in cells[:3])
+    more = f" and {len(cells) - 3} more" if len(cells) > 3 else ""
+    return f"cell {names}" if len(cells) == 1 else f"cells {names}{more}"
 
 
 def view_from_units() -> np.ndarray:
@@ -226,6 +236,9 @@ def read_grid(view: np.ndarray, template: GridTemplate, cell_pixels: float = CEL
     hidden = _hidden_line(look.relative, faded)
     if hidden is not None:
         return GridReading(None, f"something lies across {hidden}")
+    crossed = _border_crossed(look, template)
+    if crossed is not None:
+        return GridReading(None, f"something reaches over {crossed}")
 
     inside = look.differs & ~_CUTS
     blobs = cv2.morphologyEx(inside.astype(np.uint8), cv2.MORPH_CLOSE, _CLOSE)
@@ -260,6 +273,18 @@ def read_grid(view: np.ndarray, template: GridTemplate, cell_pixels: float = CEL
     return _check_print(view, template, under_markers, frozenset(marked))
 
 
+def _segment_name(line: int, cell: int, *, horizontal: bool) -> str:
+    """The segment of printed ``line`` along ``cell``, named by the cells on either side."""
+
+    def at(across: int) -> str:
+        return f"({across + 1}, {cell + 1})" if horizontal else f"({cell + 1}, {across + 1})"
+
+    if 0 < line < SIZE:
+        return f"the line between cells {at(line - 1)} and {at(line)}"
+    side = ("top", "bottom") if horizontal else ("left", "right")
+    return f"the {side[line == SIZE]} edge of cell {at(min(line, SIZE - 1))}"
+
+
 def _segments() -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
     """Every printed line segment one cell long: names, and pixel rows and columns.
 
@@ -274,10 +299,10 @@ def _segments() -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
         at = _OFFSET + line * CELL + across + 0 * along
         for cell in range(SIZE):
             start = _OFFSET + cell * CELL + along + 0 * across
-            names.append(f"the line above row {line + 1}" if line < SIZE else "the grid's foot")
+            names.append(_segment_name(line, cell, horizontal=True))
             rows.append(at)
             cols.append(start)
-            names.append(f"the line left of column {line + 1}" if line < SIZE else "its edge")
+            names.append(_segment_name(line, cell, horizontal=False))
             rows.append(start)
             cols.append(at)
     return tuple(names), np.stack(rows), np.stack(cols)
@@ -298,6 +323,43 @@ def _hidden_line(relative: np.ndarray, faded: float) -> str | None:
     typical = float(np.median(darkness))
     hidden = np.mean(darkness < faded * typical, axis=1) > _LINE_HIDDEN
     return _SEGMENT_NAMES[int(np.argmax(hidden))] if hidden.any() else None
+
+
+def _rim() -> tuple[tuple[str, tuple[slice, slice]], ...]:
+    """The paper just outside the grid's border, one cell long a piece: names and pixels.
+
+    Three pixels or more from the border line's middle, so a blurred line stays out of it, to
+    the view's edge: four pixels deep at the top and left, two at the bottom and right.
+    """
+    near, far = slice(0, _OFFSET - 2), slice(_OFFSET + SIZE * CELL + 3, VIEW)
+    pieces = []
+    for cell in range(SIZE):
+        along = slice(_OFFSET + cell * CELL, _OFFSET + (cell + 1) * CELL)
+        pieces += [
+            (_segment_name(0, cell, horizontal=True), (near, along)),
+            (_segment_name(SIZE, cell, horizontal=True), (far, along)),
+            (_segment_name(0, cell, horizontal=False), (along, near)),
+            (_segment_name(SIZE, cell, horizontal=False), (along, far)),
+        ]
+    return tuple(pieces)
+
+
+_RIM: Final = _rim()
+_RIM_CROSSED: Final = 0.2  # share of a rim piece that may differ from paper (or header)
+
+
+def _border_crossed(look: _Look, template: GridTemplate) -> str | None:
+    """The first edge of the grid something reaches over from outside, or None.
+
+    Only the template's paper and header count, and on the header only something reddish
+    (:attr:`_Look.spill`), so the printed header is no finger.
+    """
+    plain = template.paper | template.header
+    for name, piece in _RIM:
+        count = np.count_nonzero(plain[piece])
+        if count and np.count_nonzero(look.spill[piece] & plain[piece]) > _RIM_CROSSED * count:
+            return name
+    return None
 
 
 def _around_cell(row: int, column: int) -> tuple[slice, slice]:

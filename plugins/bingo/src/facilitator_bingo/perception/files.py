@@ -6,6 +6,7 @@ import cv2
 import numpy as np
 
 from facilitator.errors import DataFileError
+from facilitator.imagefiles import decode_image
 from facilitator.jsonio import atomic_write_bytes, read_bytes
 from facilitator.perception import check_frame
 
@@ -40,9 +41,9 @@ def load_frame(path: Path, *, ir: bool = False) -> np.ndarray:
     data = read_bytes(path, f"{what} image")
     if not data:
         raise DataFileError(f"{path}: empty file; expected {what} image (PNG or JPEG)")
-    buffer = np.frombuffer(data, dtype=np.uint8)
     flags = cv2.IMREAD_GRAYSCALE if ir else cv2.IMREAD_COLOR
-    image = cv2.imdecode(buffer, flags)
+    # A header claiming too many pixels is refused undecoded; libjpeg and libpng stay quiet.
+    image = decode_image(path, data, flags)
     if image is None:
         raise DataFileError(f"{path}: not an image OpenCV can read; expected a PNG or JPEG file")
     check_frame(image, what=f"{path}", grey=ir)

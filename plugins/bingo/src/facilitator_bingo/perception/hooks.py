@@ -2,7 +2,9 @@
 
 - printable cards: a PNG per player at 300 dpi with its JSON manifest, and all of them in one
   PDF, one card per Letter page at true size;
-- the card reader (:class:`~facilitator_bingo.perception.reader.CardReader`);
+- the card reader (:class:`~facilitator_bingo.perception.reader.CardReader`), which judges the
+  markers against the numbers the observation says were called; ``facilitator perceive bingo``
+  takes them as ``--called 5,12,33``;
 - the help-request detector (:class:`~facilitator_bingo.perception.requests.RequestDetector`)
   with seats from the room layout, a saved calibration, or a calibration frame;
 - the simulated room (:class:`~facilitator_bingo.perception.room.BingoRoom`): camera and IR
@@ -13,10 +15,12 @@
 """
 
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Final
 
 from facilitator.errors import DataFileError, FacilitatorError
+from facilitator.options import ActivityOption
 from facilitator.perception import (
     Frame,
     IdentityRecognizer,
@@ -24,7 +28,7 @@ from facilitator.perception import (
     RequestDetector,
     StateReader,
 )
-from facilitator_bingo.rules import session_cards
+from facilitator_bingo.rules import HIGHEST, session_cards
 from facilitator_bingo.world import BingoObservation
 
 if TYPE_CHECKING:
@@ -33,6 +37,15 @@ if TYPE_CHECKING:
 
 _CARD_ID = re.compile(r"^card-(\d+)$")
 _IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".webp")
+#: The PDF of a session's cards, beside ``card-N.png`` and ``card-N.json``.
+PDF_NAME: Final = "cards.pdf"
+#: ``facilitator perceive bingo --called N,N,...``: the numbers called so far.
+CALLED: Final = ActivityOption(
+    name="called",
+    metavar="N,N,...",
+    help="numbers called so far, which decide whether a marker is right, e.g. 5,12,33 "
+    "(default: none, as at the start of a game)",
+)
 
 
 def _check_seed(seed: int) -> None:
@@ -44,6 +57,26 @@ def card_slot(card_id: str) -> int | None:
     """The session slot of a card id: ``card-3`` → 2; None for anything else."""
     match = _CARD_ID.match(card_id)
     return int(match.group(1)) - 1 if match and int(match.group(1)) >= 1 else None
+
+
+def parse_called(text: str) -> tuple[int, ...]:
+    """``"5,12,33"`` → (5, 12, 33): numbers from 1 to 75, each once; one clear error otherwise."""
+    numbers: list[int] = []
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        # ASCII digits only: str.isdigit accepts "²", which int() then refuses.
+        if not re.fullmatch(r"[0-9]+", part):
+            raise FacilitatorError(f"--called: {part!r} is not a whole number; write e.g. 5,12,33")
+        number = int(part)
+        if not 1 <= number <= HIGHEST:
+            raise FacilitatorError(
+                f"--called: called numbers run from 1 to {HIGHEST}, got {number}"
+            )
+        if number in numbers:
+            raise FacilitatorError(f"--called: {number} is given twice; a number is called once")
+        numbers.append(number)
+    return tuple(numbers)
 
 
 class BingoPerception(Perception[BingoObservation]):
@@ -74,9 +107,22 @@ class BingoPerception(Perception[BingoObservation]):
             save_manifest(card_manifest(card, slot=slot, seed=seed, image=png.name), manifest)
             written += [png, manifest]
             images.append(image)
-        pdf = folder / "cards.pdf"
+        pdf = folder / PDF_NAME
         write_bytes_atomic(pdf, pages_pdf(images, DPI, f"Bingo cards, session {seed}"))
         return (*written, pdf)
+
+    def materials_in(self, folder: Path) -> tuple[Path, ...]:
+        """Every ``card-N.png``, ``card-N.json`` and ``cards.pdf`` in ``folder``, by name."""
+        folder = Path(folder)
+        if not folder.is_dir():
+            return ()
+
+        def ours(path: Path) -> bool:
+            if path.name == PDF_NAME:
+                return True
+            return path.suffix in (".png", ".json") and card_slot(path.stem) is not None
+
+        return tuple(sorted(p for p in folder.iterdir() if p.is_file() and ours(p)))
 
     def load_frame(self, path: Path, *, ir: bool = False) -> Frame:
         """Read a PNG or JPEG as a BGR camera frame, or a grey IR frame."""
@@ -84,14 +130,31 @@ class BingoPerception(Perception[BingoObservation]):
 
         return load_frame(Path(path), ir=ir)
 
-    def state_reader(self, *, materials: Path | None = None, seed: int = 0) -> StateReader:
-        """A card reader for the cards in ``materials``, or for those dealt from ``seed``."""
+    def state_reader(
+        self, *, materials: Path | None = None, seed: int = 0
+    ) -> StateReader[BingoObservation]:
+        """A card reader for the cards in ``materials``, or for those dealt from ``seed``.
+
+        It reads each card against the numbers its observation says were called.
+        """
         from facilitator_bingo.perception.reader import CardReader
         from facilitator_bingo.perception.session import CardSession
 
         _check_seed(seed)
         session = CardSession.from_folder(materials) if materials else CardSession(seed)
         return CardReader(session)
+
+    def reader_options(self) -> tuple[ActivityOption, ...]:
+        """``--called N,N,...``: the numbers called, which the reader judges markers against."""
+        return (CALLED,)
+
+    def observation_from_options(
+        self, values: Mapping[str, str], observation: BingoObservation
+    ) -> BingoObservation:
+        """``observation`` with ``--called`` as the numbers called so far."""
+        if CALLED.name not in values:
+            return observation
+        return observation.model_copy(update={"called": parse_called(values[CALLED.name])})
 
     def request_detector(
         self, *, seats: Path | None = None, players: int | None = None
@@ -145,7 +208,7 @@ class BingoPerception(Perception[BingoObservation]):
         """None: the card's identifier and the seat identify Bingo players."""
         return None
 
-    def card_owner(self, card_id: str, observation: BingoObservation) -> str | None:
-        """The user sitting in the seat card ``card_id`` was dealt to."""
-        slot = card_slot(card_id)
+    def material_owner(self, material_id: str, observation: BingoObservation) -> str | None:
+        """The user sitting in the seat card ``material_id`` (``card-N``) was dealt to."""
+        slot = card_slot(material_id)
         return next((u.id for u in observation.users if u.seat == slot), None)

@@ -13,7 +13,7 @@ from typing import Final, Literal, Self
 from pydantic import Field, TypeAdapter, model_validator
 
 from facilitator.errors import DataFileError
-from facilitator.jsonio import atomic_write_text, read_json_model
+from facilitator.jsonio import atomic_write_text, parse_json_model, read_bytes, read_json_model
 from facilitator.models import FrozenModel
 from facilitator_bingo.perception.layout import ARUCO_DICTIONARY, CORNERS, Corner, marker_id
 from facilitator_bingo.rules import SIZE, Card
@@ -122,17 +122,16 @@ def load_manifests(folder: Path) -> tuple[CardManifest, ...]:
         raise DataFileError(f"{folder}: no such folder of printed cards")
     manifests = []
     for path in sorted(folder.glob(f"*{MANIFEST_SUFFIX}")):
-        try:
-            raw = path.read_bytes()
-        except OSError as exc:
-            raise DataFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
+        # Read as every data file is (a FIFO among them must not block), and parsed from
+        # these bytes, so the file is opened once.
+        raw = read_bytes(path, "a card manifest file")
         if MANIFEST_FORMAT.encode() in raw or _CARD_FILE.match(path.name):
-            manifests.append(load_manifest(path))
+            manifests.append(parse_json_model(path, raw, MANIFEST_ADAPTER, "card manifest"))
         # Other JSON files (a seat map, say) may share the folder.
     if not manifests:
         raise DataFileError(
             f"{folder}: holds no card manifests; write them with "
-            f"'facilitator cards bingo -o {folder}'"
+            f"'facilitator materials bingo -o {folder}'"
         )
     seeds = sorted({m.seed for m in manifests})
     if len(seeds) > 1:

@@ -1,17 +1,20 @@
 """Synthetic camera photos of Bingo cards on a table, with the truth about each card.
 
-A printed card (the same drawing ``facilitator cards`` writes) gets markers placed by hand —
+A printed card (the same drawing ``facilitator materials`` writes) gets markers placed by hand —
 varied size, colour, opacity and position in the cell, never perfectly round — and is put in a
 room scene: seen with perspective up to 40°, at any rotation and scale, under uneven tinted
 light, through a blurring lens and a noisy sensor, saved as JPEG, perhaps with a hand or an
-object over it or half out of the frame. Each photo comes with the truth: which numbers carry
-markers, the card's user activity state, and whether the card can be read at all. The markers
-are either made up to put a card in a chosen state (:func:`make_photo`) or those a game has put
-on it (:func:`photograph`).
+object over it, across the frame's edge, or with a corner fiducial or two cut off by the edge
+or under a hand or an object. Each photo comes with the truth: which numbers carry markers, the
+card's user activity state, and whether the card can be read at all. The markers are either
+made up to put a card in a chosen state (:func:`make_photo`) or those a game has put on it
+(:func:`photograph`).
 
-A photo is either clearly readable (every cell and fiducial in view, uncovered, large and sharp
-enough) or clearly not (a cell a quarter covered, a fiducial cut, cells under 11 pixels, blur
-over a third of a cell); placements in between are drawn again, so the truth is never a guess.
+A card is either clearly readable — every cell in view with a margin and untouched, two
+fiducials or more wholly in view and untouched, large and sharp enough — or clearly not: a
+cell a quarter covered or a quarter out of the frame, cells under 11 pixels, blur over a third
+of a cell. Placements in between are drawn again, so the truth is never a guess. A card with
+all its cells in view but three fiducials gone is drawn again too: the reader needs two.
 """
 
 import math
@@ -23,26 +26,29 @@ import cv2
 import numpy as np
 
 from facilitator.models import OCCLUDED, FrozenModel
-from facilitator_bingo.perception import layout, scene
+from facilitator_bingo.perception import layout, occluders, scene
 from facilitator_bingo.perception.markers import draw_markers, unit_to_image
-from facilitator_bingo.perception.occluders import hand, put_down
-from facilitator_bingo.perception.render import card_size, render_card
+from facilitator_bingo.perception.render import render_card
 from facilitator_bingo.perception.scenarios import balanced_states, dress_cards
 from facilitator_bingo.rules import SIZE, Card, card_state, session_cards
 
 FRAME_SIZE: Final = (1280, 720)
+#: Readable kinds whose card has a corner fiducial or two gone: cut off by the frame's edge
+#: (one, two, or a near card turned so that its corners leave the frame), under a hand or an
+#: object, or one of each.
+CORNER_KINDS: Final = ("edge", "edge_two", "turned", "hand_corner", "object_corner", "hand_edge")
 READABLE_KINDS: Final = (
     "plain", "perspective", "far", "near", "blur", "noise", "lighting", "jpeg", "hand_beside",
-    "several",
+    "several", *CORNER_KINDS,
 )  # fmt: skip
-UNREADABLE_KINDS: Final = ("hand", "object", "out_of_view", "tiny", "blurred")
+#: Unreadable kinds with corners gone too: cells cut off by the frame's edge though two
+#: fiducials or more are in view, and a hand over a corner fiducial and a cell beside it.
+CORNER_UNREADABLE_KINDS: Final = ("edge_cells", "corner_covered")
+UNREADABLE_KINDS: Final = ("hand", "object", "out_of_view", "tiny", "blurred",
+                           *CORNER_UNREADABLE_KINDS)  # fmt: skip
 KINDS: Final = (*READABLE_KINDS, *UNREADABLE_KINDS, "several_covered")
 
 Reason = Literal["readable", "covered", "out_of_view", "too_small", "too_blurred"]
-
-# Label image values: cells 1–25 in row-major order, fiducials 26–29, the rest of the paper 30.
-_FIDUCIAL_LABEL: Final = SIZE * SIZE + 1
-_PAPER_LABEL: Final = _FIDUCIAL_LABEL + 4
 
 
 class CardTruth(FrozenModel):
@@ -55,6 +61,10 @@ class CardTruth(FrozenModel):
     readable: bool
     reason: Reason
     cell_pixels: float
+    #: How many of its fiducials are wholly in the frame and untouched by anything.
+    fiducials: int = 4
+    #: The cells (row, column, from 0) something covers or the frame's edge cuts, in part.
+    hidden_cells: tuple[tuple[int, int], ...] = ()
 
     @property
     def expected(self) -> str:
@@ -81,44 +91,9 @@ class _Placed:
     cell_pixels: float
 
 
-def _label_image(resolution: int) -> np.ndarray:
-    """The card drawn as labels: which cell, fiducial or paper each pixel belongs to."""
-    side = card_size(resolution)
-    labels = np.full((side, side), _PAPER_LABEL, np.uint8)
-    transform = unit_to_image(resolution)
-    for row in range(SIZE):
-        for column in range(SIZE):
-            x0, y0 = transform[:2, :2] @ [column, row] + transform[:2, 2]
-            labels[round(y0) : round(y0 + resolution), round(x0) : round(x0 + resolution)] = (
-                1 + row * SIZE + column
-            )
-    for corner in range(4):
-        square = layout.marker_square(corner) @ transform[:2, :2].T + transform[:2, 2]
-        (x0, y0), (x1, y1) = square[0].round().astype(int), square[2].round().astype(int)
-        labels[y0:y1, x0:x1] = _FIDUCIAL_LABEL + corner
-    return labels
-
-
 def _paper_quad(homography: np.ndarray) -> np.ndarray:
     lo, hi = layout.ORIGIN, layout.ORIGIN + layout.EXTENT
     return scene.project(homography, np.array([[lo, lo], [hi, lo], [hi, hi], [lo, hi]]))
-
-
-def _part_areas(homography: np.ndarray) -> np.ndarray:
-    """Area in frame pixels of each label's region, in or out of the frame."""
-    areas = np.zeros(_PAPER_LABEL + 1)
-    for row in range(SIZE):
-        for column in range(SIZE):
-            quad = np.array(
-                [[column, row], [column + 1, row], [column + 1, row + 1], [column, row + 1]]
-            )
-            areas[1 + row * SIZE + column] = cv2.contourArea(
-                scene.project(homography, quad).astype(np.float32)
-            )
-    for corner in range(4):
-        square = scene.project(homography, layout.marker_square(corner))
-        areas[_FIDUCIAL_LABEL + corner] = cv2.contourArea(square.astype(np.float32))
-    return areas
 
 
 def _grid_cell_pixels(homography: np.ndarray) -> float:
@@ -126,26 +101,27 @@ def _grid_cell_pixels(homography: np.ndarray) -> float:
     return math.sqrt(cv2.contourArea(grid.astype(np.float32))) / SIZE
 
 
-def _warp_labels(homography: np.ndarray, size: tuple[int, int]) -> np.ndarray:
-    resolution = 8
-    to_frame = homography @ np.linalg.inv(unit_to_image(resolution))
-    return cv2.warpPerspective(_label_image(resolution), to_frame, size, flags=cv2.INTER_NEAREST)
-
-
-def _inside(points: np.ndarray, size: tuple[int, int], margin: float) -> bool:
-    width, height = size
-    return bool(
-        np.all(points[:, 0] >= margin)
-        and np.all(points[:, 0] <= width - 1 - margin)
-        and np.all(points[:, 1] >= margin)
-        and np.all(points[:, 1] <= height - 1 - margin)
-    )
+#: How far (in cells) the card's paper reaches past the frame's edge, by kind.
+_PAST_EDGE: Final = {
+    "edge": (0.5, 2.4), "edge_two": (0.7, 1.6), "turned": (0.3, 2.4), "hand_edge": (0.5, 2.4),
+    "edge_cells": (2.0, 4.0),
+}  # fmt: skip
+#: How many fiducials the frame's edge cuts off, by kind (see :func:`_fits`).
+_CUT: Final = {"edge": (1,), "edge_two": (2,), "turned": (1, 2), "hand_edge": (1,)}
 
 
 def _pose(rng: np.random.Generator, kind: str, size: tuple[int, int], cell: float) -> np.ndarray:
     """A card pose for ``kind``; out-of-view poses put the card's centre near an edge."""
     width, height = size
     tilt = rng.uniform(25, 40) if kind == "perspective" else rng.uniform(0, 25)
+    if kind in _PAST_EDGE:
+        # Turned 25–65° off square, a near card's corners stick out past the frame's edges.
+        turn = rng.uniform(25, 65) + 90 * int(rng.integers(4))
+        rotation = turn if kind == "turned" else rng.uniform(0, 360)
+        extent = (layout.ORIGIN, layout.ORIGIN + layout.EXTENT)
+        return scene.at_edge(
+            rng, size, cell, rotation, tilt, rng.uniform(0, 360), _PAST_EDGE[kind], extent
+        )
     if kind == "out_of_view":
         edge = rng.integers(4)
         depth = rng.uniform(0.5, 2.5) * cell
@@ -167,6 +143,8 @@ def _cell_size(rng: np.random.Generator, kind: str, count: int) -> float:
         return rng.uniform(20, 24)
     if kind == "near":
         return rng.uniform(55, 75)
+    if kind == "turned":
+        return rng.uniform(45, 80)
     if count > 1:
         return rng.uniform(20, 34)
     return rng.uniform(22, 50)
@@ -185,7 +163,7 @@ def _place(
             cell = _cell_size(rng, card_kind, len(cards))
             homography = _pose(rng, card_kind, size, cell)
             quad = _paper_quad(homography)
-            if card_kind != "out_of_view" and not _inside(quad, size, 3):
+            if not _fits(card_kind, homography, size):
                 continue
             mask = np.zeros_like(taken)
             cv2.fillConvexPoly(mask, quad.round().astype(np.int32), 255)
@@ -199,55 +177,44 @@ def _place(
     return placed
 
 
+def _fiducials_in_view(homography: np.ndarray, size: tuple[int, int]) -> tuple[int, int]:
+    """How many fiducials are wholly in the frame with their quiet zone, and how many are cut
+    off (under 60 % in the frame)."""
+    whole = cut = 0
+    for corner in range(4):
+        whole += occluders.fiducial_in_frame(homography, corner, size)
+        cut += scene.in_frame(scene.project(homography, layout.marker_square(corner)), size) < 0.6
+    return whole, cut
+
+
+def _fits(kind: str, homography: np.ndarray, size: tuple[int, int]) -> bool:
+    """Whether a pose suits ``kind``: wholly in view, or across the frame's edge as it says."""
+    if kind == "out_of_view":
+        return True
+    if kind not in _PAST_EDGE:
+        return scene.inside(_paper_quad(homography), size, 3)
+    whole, cut = _fiducials_in_view(homography, size)
+    if kind == "edge_cells":
+        return whole >= 2 and _cells_in_frame(homography, size).min() < 0.75
+    grid = scene.inside(scene.project(homography, occluders.GRID_ZONE), size, 3)
+    return grid and cut in _CUT[kind] and whole == 4 - cut
+
+
+def _cells_in_frame(homography: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """The share of each cell (row-major) that lies in the frame."""
+    unit = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], np.float64)
+    return np.array(
+        [
+            scene.in_frame(scene.project(homography, unit + np.array([column, row])), size)
+            for row in range(SIZE)
+            for column in range(SIZE)
+        ]
+    )
+
+
 def _composite(image: np.ndarray, colour: np.ndarray, alpha: np.ndarray) -> None:
     image *= 1 - alpha[:, :, None]
     image += colour * alpha[:, :, None]
-
-
-def _coverage(labels: np.ndarray, covered: np.ndarray) -> np.ndarray:
-    """Fraction of each label's visible pixels under ``covered`` (a boolean mask)."""
-    total = np.bincount(labels.ravel(), minlength=_PAPER_LABEL + 1).astype(np.float64)
-    hidden = np.bincount(labels[covered].ravel(), minlength=_PAPER_LABEL + 1)
-    return hidden / np.maximum(total, 1)
-
-
-def _occluder(
-    rng: np.random.Generator,
-    kind: str,
-    placed: Sequence[_Placed],
-    label_maps: Sequence[np.ndarray],
-    size: tuple[int, int],
-):
-    """An occluder for ``kind`` over (or, for hand_beside, only near) the first card.
-
-    It never touches the grid or fiducials of the other cards, which stay readable.
-    """
-    target, labels = placed[0], label_maps[0]
-    cell = target.cell_pixels
-    for _ in range(200):
-        if kind == "hand_beside":
-            u = rng.choice([rng.uniform(-3.5, -1.45), rng.uniform(6.45, 8.5)])
-            point = np.array([u, rng.uniform(-1.5, 6.5)])
-            if rng.random() < 0.5:
-                point = point[::-1]
-        else:
-            point = rng.uniform(0.3, 4.7, size=2)
-        at = scene.project(target.homography, point[None, :])[0]
-        colour, alpha = (hand if kind in ("hand", "hand_beside") else put_down)(rng, size, at, cell)
-        grown = cv2.dilate((alpha > 0.02).astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
-        share = _coverage(labels, alpha > 0.5)
-        touched = _coverage(labels, grown)
-        if any(_coverage(other, grown)[1:_PAPER_LABEL].max() > 0 for other in label_maps[1:]):
-            continue
-        if kind == "hand_beside":
-            if touched[1:_PAPER_LABEL].max() == 0:
-                return colour, alpha
-        elif (
-            share[1:_FIDUCIAL_LABEL].max() >= 0.25
-            or share[_FIDUCIAL_LABEL:_PAPER_LABEL].max() >= 0.4
-        ):
-            return colour, alpha
-    raise RuntimeError(f"could not place a {kind!r} occluder")  # pragma: no cover
 
 
 def make_photo(
@@ -307,10 +274,11 @@ def _render(
     called: tuple[int, ...],
     size: tuple[int, int],
 ) -> SyntheticPhoto | None:
-    """The photo, or None when an out-of-view card came out readable after all (draw again)."""
+    """The photo, or None when the first card came out other than its kind says, or in
+    between readable and not (draw again)."""
     first_kind = "hand" if kind == "several_covered" else kind
     placement_kind = first_kind if first_kind == "out_of_view" else "plain"
-    if first_kind in ("perspective", "far", "near", "tiny"):
+    if first_kind in ("perspective", "far", "near", "tiny", *_PAST_EDGE):
         placement_kind = first_kind
     placed = _place(rng, placement_kind, cards, size)
     image = scene.table_top(rng, size)
@@ -339,14 +307,19 @@ def _render(
         shadow = np.roll(shadow, (2, 3), axis=(0, 1))
         image *= (1 - 0.25 * shadow)[:, :, None]
         _composite(image, warped, coverage)
-        label_maps.append(_warp_labels(item.homography, size))
+        label_maps.append(occluders.warp_labels(item.homography, size))
 
-    if first_kind in ("hand", "object", "hand_beside"):
-        colour, alpha = _occluder(rng, first_kind, placed, label_maps, size)
+    if first_kind in ("hand", "object", "hand_beside", *occluders.OVER_CORNER):
+        keep_off = np.zeros(size[::-1], bool)  # the other cards stay readable
+        for item, labels in zip(placed[1:], label_maps[1:], strict=True):
+            keep_off |= occluders.keep_clear(item.homography, labels, size)
+        target = placed[0]
+        colour, alpha = occluders.place(
+            rng, first_kind, target.homography, target.cell_pixels, label_maps[0], keep_off, size
+        )
         _composite(image, colour, alpha)
-        occluded = alpha > 0.5
     else:
-        occluded = np.zeros(size[::-1], bool)
+        alpha = np.zeros(size[::-1], np.float32)
 
     strength = 1.0 if kind == "lighting" else rng.uniform(0, 0.5)
     scene.lighting(rng, image, strength=strength, shadow=kind == "lighting" or rng.random() < 0.25,
@@ -366,26 +339,12 @@ def _render(
     jpeg = int(rng.integers(25, 46)) if kind == "jpeg" else int(rng.integers(70, 96))
     frame = scene.lens_and_sensor(rng, image, blur=blur, motion=motion, noise=noise, jpeg=jpeg)
 
+    judged = _judge(first_kind, placed[0].homography, label_maps[0], alpha, size)
+    if judged is None or (judged[0] == "readable") != (first_kind in READABLE_KINDS):
+        return None
     truths = []
     for index, item in enumerate(placed):
-        reason: Reason = "readable"
-        if index == 0:
-            visible = np.bincount(label_maps[0].ravel(), minlength=_PAPER_LABEL + 1)
-            seen = visible / np.maximum(_part_areas(item.homography), 1)
-            hidden = _coverage(label_maps[0], occluded)
-            if first_kind == "out_of_view":
-                reason = "out_of_view"
-                if (
-                    seen[1:_FIDUCIAL_LABEL].min() > 0.75
-                    and seen[_FIDUCIAL_LABEL:_PAPER_LABEL].min() > 0.6
-                ):
-                    return None
-            elif hidden[1:_PAPER_LABEL].max() > 0:
-                reason = "covered"
-            elif first_kind == "tiny":
-                reason = "too_small"
-            elif first_kind == "blurred":
-                reason = "too_blurred"
+        reason, fiducials, hidden = judged if index == 0 else ("readable", 4, ())
         truths.append(
             CardTruth(
                 card_id=item.card.card_id,
@@ -395,9 +354,46 @@ def _render(
                 readable=reason == "readable",
                 reason=reason,
                 cell_pixels=round(item.cell_pixels, 2),
+                fiducials=fiducials,
+                hidden_cells=hidden,
             )
         )
     return SyntheticPhoto(image=frame, called=called, cards=tuple(truths), kind=kind)
+
+
+def _judge(
+    kind: str, homography: np.ndarray, labels: np.ndarray, alpha: np.ndarray, size: tuple[int, int]
+) -> tuple[Reason, int, tuple[tuple[int, int], ...]] | None:
+    """The truth about the first card: why it is (un)readable, how many fiducials are whole,
+    and which cells are hidden in part; None when it lies in between readable and not."""
+    seen = np.bincount(labels.ravel(), minlength=occluders.PAPER_LABEL + 1)
+    seen = seen / np.maximum(occluders.part_areas(homography), 1)
+    hidden = occluders.coverage(labels, alpha > 0.5)
+    grown = cv2.dilate((alpha > 0.02).astype(np.uint8), np.ones((5, 5), np.uint8)) > 0
+    touched = occluders.coverage(labels, grown)
+    whole = sum(
+        touched[occluders.FIDUCIAL_LABEL + corner] == 0
+        and occluders.fiducial_in_frame(homography, corner, size)
+        for corner in range(4)
+    )
+    # The label image is coarse, so what the frame's edge cuts is measured on the geometry.
+    cut = _cells_in_frame(homography, size) < 0.999
+    parts = tuple(
+        divmod(cell, SIZE) for cell in range(SIZE * SIZE) if touched[1 + cell] > 0 or cut[cell]
+    )
+    if hidden[1 : occluders.FIDUCIAL_LABEL].max() >= 0.25:
+        return "covered", whole, parts
+    if seen[1 : occluders.FIDUCIAL_LABEL].min() < 0.75:
+        return "out_of_view", whole, parts
+    if kind == "tiny":
+        return "too_small", whole, parts
+    if kind == "blurred":
+        return "too_blurred", whole, parts
+    zone = scene.project(homography, occluders.GRID_ZONE)
+    untouched = not np.any(occluders.grid_zone(homography, size)[grown])
+    if scene.inside(zone, size, 3) and untouched and whole >= 2:
+        return "readable", whole, ()
+    return None
 
 
 def random_photo(

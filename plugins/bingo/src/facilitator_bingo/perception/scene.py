@@ -56,6 +56,63 @@ def project(homography: np.ndarray, points: np.ndarray) -> np.ndarray:
     return cv2.perspectiveTransform(pts, homography).reshape(-1, 2)
 
 
+def inside(points: np.ndarray, size: tuple[int, int], margin: float) -> bool:
+    """Whether every one of ``points`` (N, 2) lies in the frame, ``margin`` pixels from its edge."""
+    width, height = size
+    return bool(
+        np.all(points[:, 0] >= margin)
+        and np.all(points[:, 0] <= width - 1 - margin)
+        and np.all(points[:, 1] >= margin)
+        and np.all(points[:, 1] <= height - 1 - margin)
+    )
+
+
+def in_frame(quad: np.ndarray, size: tuple[int, int]) -> float:
+    """The share of the convex quadrilateral ``quad`` (4, 2) that lies inside the frame."""
+    width, height = size
+    frame = np.array([[0, 0], [width, 0], [width, height], [0, height]], np.float32)
+    area = abs(cv2.contourArea(quad.astype(np.float32)))
+    if area <= 0:
+        return 0.0
+    overlap, _ = cv2.intersectConvexConvex(quad.astype(np.float32), frame)
+    return float(overlap) / area
+
+
+def at_edge(
+    rng: np.random.Generator,
+    size: tuple[int, int],
+    cell_pixels: float,
+    rotation: float,
+    tilt: float,
+    tilt_direction: float,
+    reach: tuple[float, float],
+    extent: tuple[float, float],
+) -> np.ndarray:
+    """A pose (as :func:`pose_homography`) that puts a card across an edge of the frame.
+
+    ``extent`` is the card's paper (lowest and highest coordinate, in cells); it reaches past
+    a random edge by ``reach`` (a range, in cells) at a random place along it.
+    """
+    width, height = size
+    lo, hi = extent
+    paper = np.array([[lo, lo], [hi, lo], [hi, hi], [lo, hi]], np.float64)
+    middle = (width / 2, height / 2)
+    pose = pose_homography(size, middle, cell_pixels, rotation, tilt, tilt_direction)
+    corners = project(pose, paper)
+    edge = int(rng.integers(4))
+    past = rng.uniform(*reach) * cell_pixels
+    along = (rng.uniform(0, width), rng.uniform(0, height))
+    if edge == 0:
+        centre = (along[0], middle[1] - past - corners[:, 1].min())
+    elif edge == 1:
+        centre = (along[0], middle[1] + height - 1 + past - corners[:, 1].max())
+    elif edge == 2:
+        centre = (middle[0] - past - corners[:, 0].min(), along[1])
+    else:
+        centre = (middle[0] + width - 1 + past - corners[:, 0].max(), along[1])
+    return pose_homography(size, centre, cell_pixels, rotation, tilt, tilt_direction)
+
+
 def _smooth_noise(rng: np.random.Generator, size: tuple[int, int], scale: int) -> np.ndarray:
     """Noise in [-1, 1] with features about ``scale`` pixels across."""
     width, height = size

@@ -29,7 +29,7 @@ class CardSession:
 
     @classmethod
     def from_folder(cls, folder: Path) -> "CardSession":
-        """The cards whose manifests ``facilitator cards`` wrote into ``folder``."""
+        """The cards whose manifests ``facilitator materials`` wrote into ``folder``."""
         return cls(0, load_manifests(Path(folder)))
 
     @property

@@ -14,17 +14,18 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from facilitator.errors import FacilitatorError
-from facilitator.models import OCCLUDED, Observation
+from facilitator.models import OCCLUDED
 from facilitator.perception import (
-    CardReading,
     Frame,
     IdentityRecognizer,
+    MaterialReading,
     Perception,
     RequestDetector,
     RequestReading,
     StateReader,
     StateReading,
 )
+from facilitator_trivia.world import TriviaObservation
 
 if TYPE_CHECKING:
     from facilitator_trivia.perception.room import TriviaRoom
@@ -35,12 +36,14 @@ def team_user_id(team: int) -> str:
     return f"t{team}"
 
 
-class TriviaPerception(Perception):
+class TriviaPerception(Perception[TriviaObservation]):
     """The Trivia plugin's perception hooks; cheap to make, OpenCV loads on first use.
 
     Teams are the players: the team in seat ``s`` (0-based) is team ``s + 1``, its user id is
     ``t{s + 1}`` and its cards are ``t{s + 1}-A`` … ``t{s + 1}-D``. The Trivia world and
-    simulator must name their team users so for :meth:`card_owner` to find them.
+    simulator must name their team users so for :meth:`material_owner` to find them. Its reader
+    needs nothing of the game but the cards in view, so ``facilitator perceive trivia`` takes
+    no options of its own.
     """
 
     def render_materials(self, folder: Path, *, seed: int, players: int) -> tuple[Path, ...]:
@@ -48,6 +51,23 @@ class TriviaPerception(Perception):
         from facilitator_trivia.perception.materials import render_materials
 
         return render_materials(Path(folder), seed=seed, players=players)
+
+    def materials_in(self, folder: Path) -> tuple[Path, ...]:
+        """Every ``tN-X.png``, ``cards.json`` and ``cards.pdf`` in ``folder``, by name."""
+        from facilitator_trivia.perception.layout import parse_card_id
+        from facilitator_trivia.perception.manifest import MANIFEST_NAME
+        from facilitator_trivia.perception.materials import PDF_NAME
+
+        folder = Path(folder)
+        if not folder.is_dir():
+            return ()
+
+        def ours(path: Path) -> bool:
+            if path.name in (MANIFEST_NAME, PDF_NAME):
+                return True
+            return path.suffix == ".png" and parse_card_id(path.stem) is not None
+
+        return tuple(sorted(p for p in folder.iterdir() if p.is_file() and ours(p)))
 
     def load_frame(self, path: Path, *, ir: bool = False) -> Frame:
         """Read a PNG or JPEG as a BGR camera frame, or a grey IR frame."""
@@ -92,11 +112,12 @@ class TriviaPerception(Perception):
         """None: a team's cards identify it."""
         return None
 
-    def card_owner(self, card_id: str, observation: Observation) -> str | None:
-        """The team user holding ``card_id``: ``t2-C`` → ``t2``, if the observation has it."""
+    def material_owner(self, material_id: str, observation: TriviaObservation) -> str | None:
+        """The team user holding card ``material_id``: ``t2-C`` → ``t2``, if the observation
+        has it."""
         from facilitator_trivia.perception.layout import parse_card_id
 
-        parsed = parse_card_id(card_id)
+        parsed = parse_card_id(material_id)
         if parsed is None:
             return None
         user = team_user_id(parsed[0])
@@ -104,11 +125,11 @@ class TriviaPerception(Perception):
 
     def observe(
         self,
-        observation: Observation,
+        observation: TriviaObservation,
         *,
         states: StateReading | None = None,
         requests: RequestReading | None = None,
-    ) -> Observation:
+    ) -> TriviaObservation:
         """``observation`` with what the cameras now show folded in, as Trivia reads it.
 
         With ``states``, a team whose card was read is ``answered`` (and, if the observation
@@ -121,9 +142,9 @@ class TriviaPerception(Perception):
         folded = super().observe(observation, requests=requests)
         if states is None:
             return folded
-        read: dict[str, CardReading] = {}
-        for found in states.cards:
-            owner = self.card_owner(found.card_id, folded)
+        read: dict[str, MaterialReading] = {}
+        for found in states.materials:
+            owner = self.material_owner(found.material_id, folded)
             if owner is not None:
                 read[owner] = found
         idle = "thinking" if getattr(folded, "question_open", False) else "waiting"

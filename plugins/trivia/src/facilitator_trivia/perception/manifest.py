@@ -121,10 +121,11 @@ def load_manifest(path: Path) -> CardsManifest:
     """
     path = Path(path)
     if path.is_dir():
-        if not (path / MANIFEST_NAME).is_file():
+        # Anything else by that name (a FIFO, a folder) is refused by the reader, unopened.
+        if not (path / MANIFEST_NAME).exists():
             raise DataFileError(
                 f"{path}: holds no {MANIFEST_NAME}; write the answer cards with "
-                f"'facilitator cards trivia -o {path}'"
+                f"'facilitator materials trivia -o {path}'"
             )
         path = path / MANIFEST_NAME
     return read_json_model(path, MANIFEST_ADAPTER, "Trivia card manifest")

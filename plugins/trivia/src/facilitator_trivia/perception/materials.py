@@ -8,6 +8,7 @@ byte-identical files.
 """
 
 from pathlib import Path
+from typing import Final
 
 import numpy as np
 
@@ -23,6 +24,9 @@ from facilitator_trivia.perception.manifest import (
     save_manifest,
 )
 from facilitator_trivia.perception.render import DPI, card_pixels, render_card
+
+#: The PDF of a session's cards, beside the PNGs and the manifest.
+PDF_NAME: Final = "cards.pdf"
 
 
 def check_teams(teams: int) -> None:
@@ -92,6 +96,6 @@ def render_materials(folder: Path, *, seed: int, players: int, dpi: int = DPI) -
         written.append(path)
         images.append(image)
     save_manifest(manifest, folder / MANIFEST_NAME)
-    pdf = folder / "cards.pdf"
+    pdf = folder / PDF_NAME
     write_bytes_atomic(pdf, pages_pdf(images, dpi, f"Trivia answer cards, session {seed}"))
     return (*written, folder / MANIFEST_NAME, pdf)

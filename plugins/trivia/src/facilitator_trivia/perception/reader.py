@@ -22,15 +22,14 @@ it, and a card it is not sure of is unreadable, never another letter.
 import functools
 import itertools
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Final
 
 import cv2
 import numpy as np
 
-from facilitator.models import OCCLUDED
-from facilitator.perception import CardReading, StateReading, check_frame
+from facilitator.models import OCCLUDED, Observation
+from facilitator.perception import MaterialReading, StateReading, check_frame
 from facilitator_bingo.perception.fiducials import make_detector
 from facilitator_trivia.perception import layout
 from facilitator_trivia.perception.manifest import CardsManifest
@@ -47,8 +46,9 @@ DIM: Final = 150
 MIN_MARKER_PIXELS: Final = 9.0
 
 
-class AnswerReading(CardReading):
-    """One answer card as read: its id, its team and, when read, its letter.
+class AnswerReading(MaterialReading):
+    """One answer card as read: its id (``material_id``, ``tN-X``), its team and, when read,
+    its letter.
 
     ``team`` (1-based) is known from the card's fiducials even when the card is unreadable;
     ``letter`` is None then, and nothing is claimed about the team's answer.
@@ -159,10 +159,11 @@ class AnswerCardReader:
         """A reader for the cards a manifest lists."""
         return cls(manifest.teams)
 
-    def read(self, frame: np.ndarray, *, called: Sequence[int] = ()) -> StateReading:
-        """Every answer card found in ``frame`` (BGR uint8), in card id order.
+    def read(self, frame: np.ndarray, observation: Observation | None = None) -> StateReading:
+        """Every answer card found in ``frame`` (BGR uint8), by team and card id.
 
-        ``called`` is part of the core's reader protocol and plays no part here.
+        ``observation`` is part of the core's reader protocol and plays no part here: a card's
+        letter does not depend on the state of the game.
         """
         check_frame(frame)
         grey = _evened(cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY))
@@ -188,8 +189,8 @@ class AnswerCardReader:
                     }
                 )
             out.append(reading)
-        ordered = sorted(out, key=lambda r: (r.team, r.card_id))
-        return StateReading(cards=tuple(ordered))
+        ordered = sorted(out, key=lambda r: (r.team, r.material_id))
+        return StateReading(materials=tuple(ordered))
 
     def _find(self, grey: np.ndarray) -> tuple[list[_Found], set[int]]:
         """The cards found (two fiducials or more), and every slot any fiducial was seen of."""
@@ -282,6 +283,8 @@ class AnswerCardReader:
                 )
         if problem is not None:
             return AnswerReading(
-                card_id=name, user_activity_state=OCCLUDED, reason=problem, team=team
+                material_id=name, user_activity_state=OCCLUDED, reason=problem, team=team
             )
-        return AnswerReading(card_id=name, user_activity_state=ANSWERED, team=team, letter=letter)
+        return AnswerReading(
+            material_id=name, user_activity_state=ANSWERED, team=team, letter=letter
+        )
