@@ -140,7 +140,7 @@ def test_the_fast_observation_is_the_one_the_world_gives(bingo) -> None:
         steps = 0
         while not observation.done:
             world = simulator.world
-            slow = BingoObservation.from_world(world, seen=lambda u: simulator.sees(world, u))
+            slow = BingoObservation.from_world(world, seen=lambda u, w=world: simulator.sees(w, u))
             assert observation == slow, f"seed {seed}, step {observation.k}"
             observation = simulator.apply(bingo.instructed(observation)).observation
             steps += 1
