@@ -399,8 +399,7 @@ def _bingo_variant(name: str, perception: type[BingoPerception]) -> BingoActivit
         ),
         (
             _bingo_variant("broken", _BrokenPerception),
-            "its options cannot be read (RuntimeError: no options today); its plugin "
-            "must be fixed",
+            "its options cannot be read (RuntimeError: no options today); its plugin must be fixed",
         ),
     ],
 )
