@@ -1,11 +1,28 @@
-"""Sentences for the speech benchmark that are not commands, and non-speech sounds.
+"""The speech benchmark's corpus: voices, recordings, sentences that are not commands, sounds.
 
-Two separate sets: :data:`OUT_OF_GRAMMAR` is what the benchmark measures false accepts on;
-:data:`FIT_OUT_OF_GRAMMAR` is only for fitting the confidence model (``speech.py --fit``), so
-the benchmark's sentences are never seen in fitting. Both are what people say in a care
-home's activity room, and both hold near misses: sentences that share words with commands
-("go to the kitchen", "she always tells the same joke").
+- Voices (:data:`VOICES`, :data:`FIT_VOICES`, :data:`HELD_OUT_VOICES`): espeak-ng's (bundled)
+  and, where Debian's packages are installed, Festival's diphone and HTS voices. The fitting
+  voices are used for the confidence model alone; the benchmark voices for nothing but the
+  benchmark; the held-out voices also speak accents no pronunciation variant was derived from
+  (West Midlands, New York) or come from another synthesizer altogether.
+- Real recordings (:func:`recordings`): the utterances Debian's ``pocketsphinx-testdata``
+  ships. None of them is a command, so they measure what real speech that is not a command
+  does (it must not be proposed).
+- Two separate sets of sentences that are not commands: :data:`OUT_OF_GRAMMAR` is what the
+  benchmark measures false accepts on; :data:`FIT_OUT_OF_GRAMMAR` is only for fitting the
+  confidence model (``speech.py --fit``), so the benchmark's sentences are never seen in
+  fitting. Both are what people say in a care home's activity room, and both hold near
+  misses: sentences that share words with commands ("go to the kitchen", "she always tells
+  the same joke").
+- Non-speech sounds (:func:`sound`) and noise (:func:`noise`): pink and white.
 """
+
+import os
+import shutil
+import subprocess
+import sys
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -271,3 +288,144 @@ def sound(kind: str, rng: np.random.Generator) -> np.ndarray:
         raise ValueError(f"unknown sound {kind!r}")
     audio = np.concatenate(parts)
     return audio / (np.max(np.abs(audio)) + 1e-9) * 16000
+
+
+def noise(kind: str, count: int, rng: np.random.Generator) -> np.ndarray:
+    """``count`` samples of ``kind`` ("pink": 1/f, or "white") noise with unit power."""
+    white = rng.normal(size=count)
+    if kind == "white":
+        return white / np.std(white)
+    if kind != "pink":
+        raise ValueError(f"unknown noise {kind!r}")
+    spectrum = np.fft.rfft(white)
+    freqs = np.arange(len(spectrum), dtype=np.float64)
+    freqs[0] = 1.0
+    pinked = np.fft.irfft(spectrum / np.sqrt(freqs), count)
+    return pinked / np.std(pinked)
+
+
+# --- voices -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Voice:
+    """A synthetic voice: ``name`` as reported, ``synthesizer`` ("espeak" or "festival") and
+    the synthesizer's own name for it; ``rates`` are the speaking rates it is heard at."""
+
+    name: str
+    synthesizer: str
+    speaker: str
+    rates: tuple[int, ...]
+
+
+def _espeak(name: str, rates: tuple[int, ...]) -> Voice:
+    return Voice(name, "espeak", name, rates)
+
+
+def _festival(speaker: str, rates: tuple[int, ...]) -> Voice:
+    return Voice(f"festival:{speaker}", "festival", speaker, rates)
+
+
+RATES = (130, 170, 210)
+FIT_RATES = (145, 185, 225)
+HELD_OUT_RATES = (150, 190)
+#: What the benchmark measures on: espeak-ng voices whose accents the pronunciation variants
+#: were derived from (other speakers of them), never used to fit anything.
+VOICES = tuple(
+    _espeak(v, RATES)
+    for v in ("en-us", "en-us+f3", "en+m3", "en-gb-x-rp+f4", "en-gb-scotland", "en-029+f3")
+)
+#: What the confidence model is fitted on (and its thresholds chosen on), nothing else.
+FIT_VOICES = tuple(
+    _espeak(v, FIT_RATES)
+    for v in ("en-us+m7", "en+f4", "en-gb-x-rp", "en-gb-x-gbclan", "en-gb-scotland+m4", "en-029")
+)
+#: Voices kept out of everything: accents no variant was derived from, and Festival's voices
+#: (Debian's festvox packages, all American: a diphone voice, another, and an HTS voice).
+HELD_OUT_VOICES = (
+    _espeak("en-gb-x-gbcwmd", HELD_OUT_RATES),
+    _espeak("en-us-nyc+m2", HELD_OUT_RATES),
+    _festival("kal_diphone", HELD_OUT_RATES),
+    _festival("ked_diphone", HELD_OUT_RATES),
+    _festival("cmu_us_slt_arctic_hts", HELD_OUT_RATES),
+)
+FESTIVAL_PACKAGES = "festival festvox-kallpc16k festvox-kdlpc16k festvox-us-slt-hts"
+_FESTIVAL_VOICES = Path("/usr/share/festival/voices")
+
+
+def festival_available(voice: Voice) -> bool:
+    """Whether Festival and ``voice`` are installed."""
+    return shutil.which("text2wave") is not None and any(
+        (_FESTIVAL_VOICES / language / voice.speaker).is_dir()
+        for language in ("english", "us")
+        if (_FESTIVAL_VOICES / language).is_dir()
+    )
+
+
+def synthesize(voice: Voice, rate: int, text: str, path: Path) -> None:
+    """``text`` spoken by ``voice`` at about ``rate`` words per minute into the WAV ``path``,
+    each in a fresh process (espeak-ng carries state between utterances of one process)."""
+    tmp = path.with_suffix(".tmp.wav")
+    if voice.synthesizer == "espeak":
+        spoken = ["-v", voice.speaker, "-s", str(rate), "-w", str(tmp), "--", text]
+        subprocess.run([sys.executable, "-m", "facilitator.espeak", *spoken], check=True)
+    else:
+        # Festival's natural rate is about 170 words per minute: diphone voices stretch their
+        # durations, HTS voices take a speed factor.
+        if voice.speaker.endswith("_hts"):
+            factor = f'(list (list "-r" {rate / 170:.3f}))'
+            speed = f"(set! hts_engine_params (append hts_engine_params {factor}))"
+        else:
+            speed = f"(Parameter.set 'Duration_Stretch {170 / rate:.3f})"
+        command = ["text2wave", "-eval", f"(voice_{voice.speaker})", "-eval", speed, "-o", str(tmp)]
+        subprocess.run(command, input=text.encode(), check=True, capture_output=True)
+    os.replace(tmp, path)
+
+
+# --- real recordings --------------------------------------------------------------------------
+
+TESTDATA = Path("/usr/share/pocketsphinx/test/data")
+TESTDATA_PACKAGE = "pocketsphinx-testdata"
+
+
+@dataclass(frozen=True)
+class Recording:
+    """One real recording of Debian's ``pocketsphinx-testdata``: where it is, which set it
+    belongs to and what is said in it."""
+
+    path: Path
+    group: str
+    text: str
+
+
+def recordings(root: Path = TESTDATA) -> tuple[Recording, ...]:
+    """The real utterances of ``pocketsphinx-testdata`` (none if it is not installed): five
+    playing cards read out, five sentences of an audiobook, and three short requests. None is
+    a command of any activity."""
+    out: list[Recording] = []
+    for group in ("cards", "librivox"):
+        listing = root / group / ("cards.transcription" if group == "cards" else "transcription")
+        if not listing.is_file():
+            continue
+        for line in listing.read_text().splitlines():
+            words, _, rest = line.rpartition("(")
+            name = rest.rstrip(") ")
+            text = words.replace("<s>", "").replace("</s>", "").strip()
+            out.append(Recording(root / group / f"{name}.wav", f"recorded:{group}", text))
+    for name, text in (
+        ("goforward", "go forward ten meters"),
+        ("something", "go somewhere and do something"),
+        ("numbers", "numbers read out"),
+    ):
+        if (root / f"{name}.raw").is_file():
+            out.append(Recording(root / f"{name}.raw", "recorded:requests", text))
+    return tuple(out)
+
+
+def read_recording(recording: Recording) -> np.ndarray:
+    """A recording's samples at 16 kHz (the ``.raw`` files are headerless 16 kHz 16-bit)."""
+    from facilitator.speech.audio import read_wav
+
+    if recording.path.suffix == ".raw":
+        return np.fromfile(recording.path, dtype="<i2").astype(np.float64)
+    return read_wav(recording.path).astype(np.float64)

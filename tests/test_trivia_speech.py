@@ -76,12 +76,16 @@ BINGO_SAID = said_commands(BINGO, TEAMS)
 
 #: Known failures of the requirement, by (sentence, voice), kept visible rather than dropped:
 #: strict, so a fix (new phrases, a refitted confidence model) shows up as XPASS and the entry
-#: must go. The confidences are those of this module's fixed warm-up; the threshold is 0.75.
+#: must go. The confidences are those of this module's fixed warm-up.
 #: A Trivia sentence the Trivia recognizer does not understand as its command (none today;
 #: "announce the score", "console" and "welcome the teams" were replaced after they failed):
 KNOWN_MISSES: dict[tuple[str, str], str] = {}
-#: A Bingo sentence the Trivia recognizer understands as a Trivia command (none today):
-KNOWN_CONFUSIONS: dict[tuple[str, str], str] = {}
+#: A Bingo sentence the Trivia recognizer understands as a Trivia command; proposed only, so
+#: staff turn it down with a "no" (the proposal threshold fitted for the confirmation step is
+#: 0.82):
+KNOWN_CONFUSIONS: dict[tuple[str, str], str] = {
+    ("go to tulips", "en-us"): "proposed as 'well answered tulips' (confidence 0.88)",
+}
 
 
 #: What each voice says before the case it speaks, as staff chat before a command: eight

@@ -35,6 +35,7 @@ COMMANDS = (
     "materials",
     "perceive",
     "listen",
+    "enroll",
     "robots",
     "run",
 )

@@ -12,6 +12,7 @@ recognizer is made, never on import.
 - :mod:`~facilitator.speech.listening`: finding utterances in a live stream
 - :mod:`~facilitator.speech.audio`: WAV files and the microphone
 - :mod:`~facilitator.speech.confirm`: propose, then yes or no
+- :mod:`~facilitator.speech.enrol`: a staff member's voice profile (adapting the model)
 - :mod:`~facilitator.speech.voice`: voice input for the teaching app
 """
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from pydantic import Field
 
 from facilitator.errors import DataFileError
 from facilitator.models import FrozenModel
@@ -61,12 +62,19 @@ MODEL_FILE = Path(__file__).with_name("confidence.json")
 
 
 class ConfidenceModel(FrozenModel):
-    """A fitted model over :data:`FEATURES`, and the threshold chosen with it.
+    """A fitted model over :data:`FEATURES`, and the thresholds chosen with it.
 
     The standardised features go through one hidden layer of rectified units (``hidden``, one
     row of weights per unit, and ``hidden_bias``) when there is one, then a logistic output
     (``weights``, ``bias``). The hidden layer lets the model weigh the evidence differently in
     noise, where every sentence fits the audio less well, than in a quiet room.
+
+    ``threshold`` is the confidence a command needs to be *proposed* (and "yes" or "no" to
+    answer a proposal): staff confirm every proposal, so a wrong one costs a "no" while a
+    right one rejected costs saying it again. ``control_thresholds`` holds what each of
+    "undo", "pause", "resume" and "new_game" needs (``control_threshold`` for one it does not
+    name, ``threshold`` when that is None): they act at once, so one heard in chatter is never
+    confirmed by anyone.
     """
 
     features: tuple[str, ...]
@@ -77,7 +85,14 @@ class ConfidenceModel(FrozenModel):
     weights: tuple[float, ...]
     bias: float
     threshold: float
+    control_threshold: float | None = Field(default=None, ge=0, le=1)
+    control_thresholds: dict[str, float] = Field(default_factory=dict)
     fitted_on: str = ""
+
+    def needed_by(self, control: str) -> float:
+        """The confidence the control word ``control`` ("undo", "new_game", …) needs."""
+        general = self.threshold if self.control_threshold is None else self.control_threshold
+        return self.control_thresholds.get(control, general)
 
     def probability(self, values: np.ndarray) -> float:
         """The probability for one feature vector (0 when a feature is missing)."""

@@ -11,8 +11,13 @@ to show. Nothing reaches the simulator until the event is :class:`Accepted`.
 - "undo" withdraws a waiting command; with nothing waiting it is passed on for the app to
   undo the last accepted one. "pause", "resume" and "new game" are always passed on.
 - Speech that is not understood leaves a waiting command waiting.
+
+:func:`answer_as_staff` plays results through a flow as a staff member answers it (yes to the
+command they said, no to every other proposal) and tallies what was carried out: how the
+benchmark and the tests measure the whole step rather than the recognizer alone.
 """
 
+from collections.abc import Iterable
 from typing import Annotated, Literal
 
 from pydantic import Field, TypeAdapter
@@ -144,3 +149,92 @@ class ConfirmationFlow:
         if control in ("yes", "no"):
             return NothingWaiting(control=control, prompt=f"“{control}”: no command is waiting")
         return Passed(control=control, prompt=control.replace("_", " ").capitalize())
+
+
+class Outcome(FrozenModel):
+    """What the flow did with one thing staff said (a command, a control word, or chatter).
+
+    ``waiting`` is the proposal that waited when it was said (what a "yes" or "no" answers),
+    ``carried_out`` the commands sent to the simulator, ``dropped`` those turned down or
+    withdrawn, ``acted`` the control words passed on to the app (undo, pause, resume, new
+    game), ``proposals`` how many commands were proposed, and ``declined`` how many of them
+    staff turned down with a "no".
+    """
+
+    said: Command | Control | None = None
+    waiting: Command | None = None
+    carried_out: tuple[Command, ...] = ()
+    dropped: tuple[Command, ...] = ()
+    acted: tuple[Control, ...] = ()
+    proposals: int = 0
+    declined: int = 0
+
+    @property
+    def right(self) -> bool:
+        """True when what was said was done: the command carried out, the waiting command
+        sent for a "yes" and dropped for a "no", or the control word acted on."""
+        if isinstance(self.said, Command):
+            return self.said in self.carried_out
+        if self.said == "yes" and self.waiting is not None:
+            return self.waiting in self.carried_out
+        if self.said == "no" and self.waiting is not None:
+            return self.waiting in self.dropped and self.waiting not in self.carried_out
+        return self.said is not None and self.said in self.acted
+
+    @property
+    def wrong(self) -> int:
+        """Commands carried out and control words acted on that were not asked for."""
+        asked = self.said if isinstance(self.said, Command) else None
+        if self.said == "yes":
+            asked = self.waiting
+        return sum(c != asked for c in self.carried_out) + sum(c != self.said for c in self.acted)
+
+
+def answer_as_staff(
+    flow: ConfirmationFlow,
+    results: Iterable[SpeechResult],
+    said: Command | Control | None,
+    *,
+    waiting: Command | None = None,
+) -> Outcome:
+    """Feed ``results`` (one utterance after another) to ``flow`` and answer every proposal
+    at once as staff would: yes when it is ``said`` (the first time), no otherwise.
+
+    ``waiting`` is proposed first, as the command a spoken "yes" or "no" answers.
+    """
+    if waiting is not None:
+        flow.type(" ".join(_sentence_of(flow.grammar, waiting)))
+    carried: list[Command] = []
+    dropped: list[Command] = []
+    acted: list[Control] = []
+    proposals = declined = 0
+    for result in results:
+        event = flow.hear(result)
+        if isinstance(event, Proposed):
+            proposals += 1
+            wanted = event.command == said and said not in carried
+            event = flow.answer(wanted)
+            declined += not wanted
+        if isinstance(event, Accepted):
+            carried.append(event.command)
+        elif isinstance(event, Dropped):
+            dropped.append(event.command)
+        elif isinstance(event, Passed):
+            acted.append(event.control)
+    return Outcome(
+        said=said,
+        waiting=waiting,
+        carried_out=tuple(carried),
+        dropped=tuple(dropped),
+        acted=tuple(acted),
+        proposals=proposals,
+        declined=declined,
+    )
+
+
+def _sentence_of(grammar: CommandGrammar, command: Command) -> tuple[str, ...]:
+    """A sentence of ``grammar`` that means ``command``."""
+    for words, meaning in grammar.sentences.items():
+        if meaning.command == command:
+            return words
+    raise ValueError(f"no sentence of the grammar means {command}")

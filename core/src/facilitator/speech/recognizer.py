@@ -18,6 +18,7 @@ handler and fails off the main thread); and audio is fed in short blocks, since
 
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from pathlib import Path
 
 import numpy as np
 from pydantic import Field
@@ -25,8 +26,9 @@ from pydantic import Field
 from facilitator.errors import FacilitatorError
 from facilitator.models import FrozenModel, Repertoire
 from facilitator.speech import confidence
-from facilitator.speech.grammar import CommandGrammar, Player
-from facilitator.speech.pronounce import espeak_phones, resolve
+from facilitator.speech.enrol import decoder_options
+from facilitator.speech.grammar import CommandGrammar, Meaning, Player
+from facilitator.speech.pronounce import ACCENTS, accent_phones, espeak_phones, resolve
 from facilitator.speech.results import SpeechResult
 
 #: Samples per block handed to PocketSphinx (0.1 s): short, so other threads get the GIL.
@@ -38,7 +40,10 @@ _LOOP = "phones"
 class RecognizerSettings(FrozenModel):
     """How the recognizer decodes, rejects and finds the ends of utterances.
 
-    ``min_confidence`` defaults to the threshold fitted with the confidence model. A live
+    ``min_confidence`` (what a command needs to be proposed, and "yes" or "no" to answer a
+    proposal) and ``control_confidence`` (what "undo", "pause", "resume" and "new game" need,
+    as they act without confirmation) default to the thresholds fitted with the confidence
+    model; ``min_confidence`` alone holds for both. A live
     utterance ends before the endpointer hears silence only when its sentence is a command
     understood with at least ``early_confidence`` (a sentence that merely *starts* like one,
     "yes please, a little more soup", must not end early as "yes").
@@ -52,6 +57,7 @@ class RecognizerSettings(FrozenModel):
     gaussians: int = Field(default=8, ge=1, le=64)
     noise_floor: float = Field(default=60.0, ge=0)
     min_confidence: float | None = Field(default=None, ge=0, le=1)
+    control_confidence: float | None = Field(default=None, ge=0, le=1)
     endpointer_window: float = Field(default=0.3, gt=0)
     endpointer_ratio: float = Field(default=0.9, gt=0, lt=1)
     loop_beam: float = Field(default=1e-20, gt=0, lt=1)
@@ -76,7 +82,12 @@ class CommandRecognizer:
 
     ``pronunciations`` gives phones (ARPAbet) for words the dictionary lacks or says wrongly;
     ``guess`` works out the rest (espeak-ng by default; None to require every word in the
-    dictionary). Call :meth:`set_players` when the session's players change.
+    dictionary). Every word without a given pronunciation is also listened for as each of
+    ``accents`` says it (espeak-ng voices, see :data:`~facilitator.speech.pronounce.ACCENTS`;
+    ``()`` for the dictionary's pronunciations alone). ``voice`` is a staff member's voice
+    profile folder (``facilitator enroll``, :mod:`~facilitator.speech.enrol`): both searches
+    then use the model adapted to that voice. Call :meth:`set_players` when the session's
+    players change.
     """
 
     def __init__(
@@ -87,7 +98,9 @@ class CommandRecognizer:
         settings: RecognizerSettings | None = None,
         pronunciations: Mapping[str, str] | None = None,
         guess: Callable[[str], str | None] | None = espeak_phones,
+        accents: Sequence[str] = ACCENTS,
         model: confidence.ConfidenceModel | None = None,
+        voice: Path | None = None,
     ) -> None:
         from pocketsphinx import Decoder
 
@@ -97,8 +110,11 @@ class CommandRecognizer:
         self.repertoire = repertoire
         self._given = dict(pronunciations or {})
         self._guess = guess
-        hmm, dictionary, phone_lm = _model_paths()
-        common = {"hmm": hmm, "dict": dictionary, "lm": None, "loglevel": "FATAL"}
+        self._accents = tuple(accents)
+        _, dictionary, phone_lm = _model_paths()
+        #: The voice profile in use (None: the model as shipped).
+        self.voice = voice
+        common = {**decoder_options(voice), "dict": dictionary, "lm": None, "loglevel": "FATAL"}
         s = self.settings
         # bestpath re-scores the grammar's lattice and can return a path the grammar does not
         # allow ("go to the" for "go to the front"); the grammar search's own answer is right.
@@ -132,6 +148,17 @@ class CommandRecognizer:
             if self._added.get(word) != phones:
                 self._decoder.add_word(self._free_entry(word), phones, update=False)
                 self._added[word] = phones
+        given = {w.lower() for w in self._given}
+        for word in grammar.words:
+            # Every word, not only those an accent is known to mishear: a variant for "john"
+            # alone pulls a British "George" over to it.
+            if word in given:
+                continue  # staff said how it sounds; espeak-ng's guesses would only compete
+            known = self.pronunciations(word)
+            for phones in accent_phones(word, self._accents):
+                if phones not in known:
+                    self._decoder.add_word(self._free_entry(word), phones, update=False)
+                    known += (phones,)
         try:
             # add_word(update=False) defers rebuilding; adding the grammar rebuilds everything.
             self._decoder.add_jsgf_string(_SEARCH, grammar.jsgf())
@@ -157,13 +184,42 @@ class CommandRecognizer:
         """The phones the recognizer expects for ``word`` (None if it does not know it)."""
         return self._lookup(word)
 
+    def pronunciations(self, word: str) -> tuple[str, ...]:
+        """Every pronunciation of ``word`` the grammar listens for: the dictionary's, a given
+        or worked-out one, and the accents' variants."""
+        out: list[str] = []
+        entry, n = word, 1
+        while (phones := self._decoder.lookup_word(entry)) is not None:
+            out.append(phones)
+            n += 1
+            entry = f"{word}({n})"
+        return tuple(out)
+
     # --- decoding -------------------------------------------------------------------------
 
     @property
     def min_confidence(self) -> float:
-        """Results below this confidence are "not understood"."""
+        """Commands below this confidence are "not understood" rather than proposed."""
         chosen = self.settings.min_confidence
         return self.model.threshold if chosen is None else chosen
+
+    @property
+    def control_confidence(self) -> float:
+        """The most that "undo", "pause", "resume" or "new game" needs (see :meth:`needed`)."""
+        return max(self.needed(Meaning(control=c)) for c in ("undo", "pause", "resume", "new_game"))
+
+    def needed(self, meaning: Meaning) -> float:
+        """The confidence ``meaning`` needs to be understood: a command, or "yes" or "no" (which
+        answer a proposal), :attr:`min_confidence`; a control word that acts at once, its own
+        fitted threshold (``control_confidence`` of the settings, or ``min_confidence`` alone,
+        overrides it)."""
+        control = meaning.control
+        if control is None or control in ("yes", "no"):
+            return self.min_confidence
+        for chosen in (self.settings.control_confidence, self.settings.min_confidence):
+            if chosen is not None:
+                return chosen
+        return self.model.needed_by(control)
 
     def begin(self, *, start_s: float = 0.0, source: str | None = None) -> "Utterance":
         """Start an utterance; feed it audio and finish it (one at a time per recognizer)."""
@@ -249,7 +305,7 @@ class Utterance:
         score = 0.0
         if meaning is not None:
             score = confidence.estimate(evidence, self._recognizer.model)
-        understood = meaning is not None and score >= self._recognizer.min_confidence
+        understood = meaning is not None and score >= self._recognizer.needed(meaning)
         if evidence.last_word_end is not None:
             self.speech_end_s = self.start_s + evidence.last_word_end / confidence.FRAMES_PER_S
         self.finish_ms = (time.thread_time() - started) * 1000
