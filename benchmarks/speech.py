@@ -14,19 +14,21 @@ over the frames within 30 dB of the loudest. Each recording goes through the liv
 :class:`~facilitator.speech.listening.Listener` (PocketSphinx's endpointer, early end of
 utterance), in 30 ms blocks.
 
-Three sets of voices never meet: the confidence model is fitted, and its thresholds chosen,
+Three sets of voices never meet: the confidence model is fitted, and its threshold chosen,
 on ``FIT_VOICES`` alone (``--fit``); the benchmark voices speak the accents the pronunciation
 variants were derived from; the held-out voices speak others, or come from Festival.
 
-Every utterance is decoded with no threshold and its confidence kept, so the figures are
-those of the shipped model's thresholds, and ``--fit`` can choose them. The figures follow
-the teaching app's confirmation step (:class:`~facilitator.speech.ConfirmationFlow`): every
-result goes through a real flow, and the staff member answers each proposal, "yes" when it is
-the command said and "no" otherwise. So a wrong proposal is never carried out (it costs a
-"no"), a right command not proposed costs saying it again, and a control word heard where
-none was said ("undo", "pause", "new game") acts at once: that is a wrong action.
+Every utterance is decoded with no threshold and its confidence and evidence kept, so the
+figures are those of the shipped model's threshold, and ``--fit`` can choose it. The figures
+follow the teaching app's confirmation step (:class:`~facilitator.speech.ConfirmationFlow`):
+every result goes through a real flow, and the staff member answers each proposal (of a
+command, or of a spoken control word), "yes" when it is what they said and "no" otherwise.
+So a wrong proposal is never carried out (it costs a "no"), and a right command not proposed
+costs saying it again.
 
-- carried out right: command recordings whose command was proposed (and so accepted);
+- carried out right: command recordings whose command was proposed (and so accepted); and
+  when said once more: right at once, or right at the same sentence by the same voice at its
+  next rate, after a first try that did nothing wrong;
 - wrong actions: commands accepted that were not said (none, by the staff model) and control
   words acted on that were not said, anywhere in the corpus;
 - "no"s and proposals per command said;
@@ -64,8 +66,8 @@ LEAD_S, TRAIL_S = 0.4, 0.8
 BLOCK = 480
 RATE = 16000
 SOUND_COUNT = 45
-#: Fitting: the share of the fitting corpus's chatter a proposal threshold may let through
-#: in any one condition (half the benchmark's target of 2%, for voices never fitted on).
+#: Fitting: the share of the fitting corpus's chatter the threshold may let through in any
+#: one condition (half the benchmark's target of 2 %, for voices never fitted on).
 FIT_CHATTER = 0.01
 
 
@@ -257,9 +259,9 @@ def run_items(job: tuple[list[Item], str | None, float | None, str, bool]) -> li
     recognizers = {}
     captured: list = []
     records = []
-    # No threshold: the figures apply the model's thresholds to the kept confidences (the
-    # listener's early end depends on the confidence alone, not on the thresholds).
-    settings = RecognizerSettings(min_confidence=0.0, control_confidence=0.0)
+    # No threshold: the figures apply the model's threshold to the kept confidences (the
+    # listener's early end depends on the confidence alone, not on the threshold).
+    settings = RecognizerSettings(min_confidence=0.0)
     for item in items:
         if item.activity not in recognizers:
             activity = default_host().activity(item.activity)
@@ -283,11 +285,13 @@ def run_items(job: tuple[list[Item], str | None, float | None, str, bool]) -> li
             spent = time.perf_counter() - started
             wall += spent
             results += [(r, spent) for r in out]
-        features = [e.features().tolist() for _, e in captured] if fit else None
+        # The evidence of every result, so that --report and --refit can score it again.
+        features = [e.features().tolist() for _, e in captured]
         record = {
             "activity": item.activity,
             "kind": item.kind,
             "voice": item.voice,
+            "rate": item.rate,
             "group": item.group,
             "text": item.text,
             "expected": item.expected,
@@ -304,8 +308,7 @@ def run_items(job: tuple[list[Item], str | None, float | None, str, bool]) -> li
                 for r, s in results
             ],
         }
-        if features is not None:
-            record["features"] = features
+        record["features"] = features
         records.append(record)
     return records
 
@@ -343,7 +346,7 @@ class Staff:
         #: The proposal a spoken "yes" or "no" answers.
         self.waiting = next(m.command for m in self.grammar.sentences.values() if m.command)
 
-    def outcome(self, record: dict, thresholds: dict[str, float]) -> dict:
+    def outcome(self, record: dict, threshold: float) -> dict:
         """What one recording did: carried out right, "no"s said, proposals, wrong actions."""
         from facilitator.models import Command
         from facilitator.speech import ConfirmationFlow
@@ -351,7 +354,7 @@ class Staff:
         from facilitator.speech.results import SpeechResult
 
         results = []
-        for result in understood(record, thresholds):
+        for result in understood(record, threshold):
             meaning = self.grammar.interpret(result["text"])
             assert meaning is not None
             results.append(SpeechResult(
@@ -377,38 +380,39 @@ class Staff:
         }
 
 
-#: The control words that act at once; "yes" and "no" answer a proposal and are held to the
-#: proposal threshold (as :meth:`CommandRecognizer.needed` does).
-ACTING = ("control undo", "control pause", "control resume", "control new_game")
-
-
-def understood(record: dict, thresholds: dict[str, float]) -> list[dict]:
-    """The record's results that pass their threshold: ``thresholds["proposal"]`` for a
-    command, "yes" and "no", ``thresholds[meaning]`` for a control word of :data:`ACTING`."""
+def understood(record: dict, threshold: float) -> list[dict]:
+    """The record's results that mean something and reach ``threshold``."""
     return [
         r for r in record["results"]
-        if r["meaning"] is not None
-        and r["confidence"] >= thresholds[r["meaning"] if r["meaning"] in ACTING else "proposal"]
+        if r["meaning"] is not None and r["confidence"] >= threshold
     ]  # fmt: skip
 
 
-def shipped_thresholds() -> dict[str, float]:
-    """The thresholds of the shipped confidence model, as :func:`understood` takes them."""
-    from facilitator.speech import confidence
-
-    model = confidence.load_model()
-    acting = {c: model.needed_by(c.removeprefix("control ")) for c in ACTING}
-    return {"proposal": model.threshold, **acting}
-
-
-def thresholds_at(proposal: float, acting: float | dict[str, float]) -> dict[str, float]:
-    """Thresholds for :func:`understood`: ``proposal``, and ``acting`` for every control word
-    of :data:`ACTING` (one value for all, or one each)."""
-    each = acting if isinstance(acting, dict) else dict.fromkeys(ACTING, acting)
-    return {"proposal": proposal, **each}
+def rescore(by_condition: dict, model) -> None:
+    """Every result's confidence under ``model``, from the evidence the record kept."""
+    for records in by_condition.values():
+        for record in records:
+            for result, values in zip(record["results"], record["features"], strict=True):
+                result["confidence"] = model.probability(np.asarray(values, dtype=float))
 
 
-def summarize(by_condition: dict, thresholds: dict[str, float], groups=None) -> dict:
+def repeats(records: list[dict]) -> dict[int, dict]:
+    """For each command recording (by ``id``), the same sentence by the same voice at its
+    next rate: what a staff member says when a command is not understood the first time."""
+    same: dict[tuple, list[dict]] = {}
+    for r in records:
+        if r["kind"] == "command":
+            same.setdefault((r["activity"], r["voice"], r["text"]), []).append(r)
+    partner = {}
+    for group in same.values():
+        group.sort(key=lambda r: r.get("rate", 0))
+        for n, r in enumerate(group):
+            if len(group) > 1:
+                partner[id(r)] = group[(n + 1) % len(group)]
+    return partner
+
+
+def summarize(by_condition: dict, threshold: float, groups=None) -> dict:
     """The benchmark's figures per condition, over the records of ``groups`` (all if None)."""
     staff: dict[str, Staff] = {}
     summary = {}
@@ -417,7 +421,14 @@ def summarize(by_condition: dict, thresholds: dict[str, float], groups=None) -> 
         for r in records:
             if r["activity"] not in staff:
                 staff[r["activity"]] = Staff(r["activity"])
-            r["_flow"] = staff[r["activity"]].outcome(r, thresholds)
+            r["_flow"] = staff[r["activity"]].outcome(r, threshold)
+        partner = repeats(records)
+
+        def with_repeat(r, partner=partner) -> bool:  # right at once, or at the repeat
+            if r["_flow"]["right"]:
+                return True
+            again = partner.get(id(r))
+            return again is not None and r["_flow"]["wrong"] == 0 and again["_flow"]["right"]
 
         def share(kind: str, ok, chosen=records) -> tuple[float, int]:
             picked = [r for r in chosen if r["kind"] == kind]
@@ -427,35 +438,36 @@ def summarize(by_condition: dict, thresholds: dict[str, float], groups=None) -> 
             picked = [r for r in records if r["kind"] == kind]
             return sum(r["_flow"][key] for r in picked) / max(1, len(picked))
 
-        def exact(r, thresholds=thresholds) -> bool:
-            return [u["meaning"] for u in understood(r, thresholds)] == [r["expected"]]
+        def exact(r, threshold=threshold) -> bool:
+            return [u["meaning"] for u in understood(r, threshold)] == [r["expected"]]
 
         def heard(r) -> bool:  # the sentence decoded, whatever its confidence
-            return exact(r, thresholds_at(0.0, 0.0))
+            return exact(r, 0.0)
 
         def proposed(r) -> bool:
             return r["_flow"]["proposals"] > 0
 
         def no_heard_as_yes(r) -> bool:
             return r["expected"] == "control no" and any(
-                u["meaning"] == "control yes" for u in understood(r, thresholds)
+                u["meaning"] == "control yes" for u in understood(r, threshold)
             )
 
         def stray_yes(r) -> bool:
             return r["expected"] != "control yes" and any(
-                u["meaning"] == "control yes" for u in understood(r, thresholds)
+                u["meaning"] == "control yes" for u in understood(r, threshold)
             )
 
         latencies = [
             u["latency_ms"]
             for r in records
             if r["kind"] in ("command", "control") and exact(r)
-            for u in understood(r, thresholds)[:1]
+            for u in understood(r, threshold)[:1]
         ]
         audio = sum(r["audio_s"] for r in records) or 1.0
         voices = sorted({r["voice"] for r in records if r["kind"] == "command"})
         summary[condition] = {
             "carried_out_right": share("command", lambda r: r["_flow"]["right"]),
+            "with_one_repeat": share("command", with_repeat),
             "proposed_exactly": share("command", exact),
             "heard_right": share("command", heard),
             "nos_per_command": per("command", "nos"),
@@ -497,6 +509,7 @@ def print_summary(summary: dict, title: str) -> None:
     print(f"{'figure':38s}" + "".join(f"{c:>17s}" for c in conditions) + "   target")
     shares = (
         ("carried out right after yes/no", "carried_out_right", "≥ 97% clean, ≥ 90% 10 dB"),
+        ("... or when said once more", "with_one_repeat", ""),
         ("proposed exactly (one proposal)", "proposed_exactly", ""),
         ("decoded right, whatever the confidence", "heard_right", ""),
         ("control-word accuracy", "control_accuracy", ""),
@@ -542,7 +555,7 @@ def print_summary(summary: dict, title: str) -> None:
 
 
 def fit(by_condition: dict) -> None:
-    """Fit the confidence model on the decoded fitting corpus, choose its thresholds on the
+    """Fit the confidence model on the decoded fitting corpus, choose its threshold on the
     same corpus's confirmation flow, and write it into the package."""
     from sklearn.neural_network import MLPClassifier
 
@@ -565,7 +578,8 @@ def fit(by_condition: dict) -> None:
                 labels.append(spoken)
     x, y = np.array(rows), np.array(labels)
     mean, scale = x.mean(axis=0), x.std(axis=0) + 1e-9
-    # One hidden layer, strongly regularised: it weighs the evidence differently in noise.
+    # One hidden layer, strongly regularised: it weighs the evidence differently in noise, and
+    # stays smooth enough to carry to voices and synthesizers it never heard.
     model = MLPClassifier(hidden_layer_sizes=(16,), alpha=1.0, max_iter=3000, random_state=0)
     model.fit((x - mean) / scale, y)
     fitted = confidence.ConfidenceModel(
@@ -578,19 +592,11 @@ def fit(by_condition: dict) -> None:
         bias=float(model.intercepts_[1][0]),
         threshold=0.5,
     )
-    # Every result's confidence under the new model, then the thresholds for the flow.
-    for records in by_condition.values():
-        for record in records:
-            for result, values in zip(record["results"], record["features"], strict=True):
-                result["confidence"] = fitted.probability(np.asarray(values))
-    command_t, acting, report = choose_thresholds(by_condition)
+    rescore(by_condition, fitted)
+    threshold, report = choose_threshold(by_condition)
     fitted = fitted.model_copy(
         update={
-            "threshold": round(command_t, 4),
-            "control_threshold": round(max(acting.values()), 4),
-            "control_thresholds": {
-                c.removeprefix("control "): round(t, 4) for c, t in acting.items()
-            },
+            "threshold": round(threshold, 4),
             "fitted_on": (
                 f"{len(y)} decoded utterances ({int(y.sum())} right, {int((~y).sum())} to "
                 f"reject): voices {', '.join(v.name for v in corpus.FIT_VOICES)} at "
@@ -604,32 +610,11 @@ def fit(by_condition: dict) -> None:
     print(f"fitted on {len(y)} utterances; wrote {confidence.MODEL_FILE}")
 
 
-def harmless(said: str | None, heard: str) -> bool:
-    """Whether a control word heard where ``said`` was said does no harm: "no" drops what
-    waits (or nothing), and "undo" for a spoken "no" does what "no" does, as staff say "no"
-    only to a waiting command."""
-    return heard == "control no" or (said == "control no" and heard == "control undo")
-
-
-def choose_thresholds(by_condition: dict) -> tuple[float, dict[str, float], str]:
-    """(proposal threshold, each acting control word's, what was chosen and why) on the
-    fitting corpus. "undo", "pause", "resume" and "new game" act at once, so each one's
-    threshold is the lowest (not below the proposal threshold) that never hears it where it
-    was not said (but :func:`harmless` ones). A
-    command is only proposed, and "yes" and "no" answer a proposal, so their threshold is the
-    lowest that proposes at most :data:`FIT_CHATTER` of the chatter in every condition and
-    hears no "yes" where none was said (a "yes" sends what waits)."""
+def choose_threshold(by_condition: dict) -> tuple[float, str]:
+    """(threshold, what was chosen and why) on the fitting corpus: the lowest that proposes
+    (or asks about) something for at most :data:`FIT_CHATTER` of the chatter in every
+    condition and hears no "yes" where none was said (a "yes" sends what waits)."""
     candidates = np.round(np.arange(0.02, 1.0, 0.01), 2)
-
-    def wrong_controls(control: str, t: float) -> int:
-        only = thresholds_at(2.0, {c: (t if c == control else 2.0) for c in ACTING})
-        return sum(
-            1
-            for records in by_condition.values()
-            for r in records
-            for u in understood(r, only)  # nothing else passes a threshold of 2
-            if u["meaning"] != r["expected"] and not harmless(r["expected"], u["meaning"])
-        )
 
     def stray_yes(t: float) -> int:
         return sum(
@@ -637,42 +622,35 @@ def choose_thresholds(by_condition: dict) -> tuple[float, dict[str, float], str]
             for records in by_condition.values()
             for r in records
             if r["expected"] != "control yes"
-            for u in understood(r, thresholds_at(t, 2.0))
+            for u in understood(r, t)
         )
 
     def chatter(t: float) -> float:
         worst = 0.0
         for records in by_condition.values():
             others = [r for r in records if r["kind"] in ("other", "sound")]
-            passed = sum(
-                any(
-                    not u["meaning"].startswith("control ")
-                    for u in understood(r, thresholds_at(t, 2.0))
-                )
-                for r in others
-            )
-            worst = max(worst, passed / max(1, len(others)))
+            asked = sum(any(u["meaning"] not in ANSWERS for u in understood(r, t)) for r in others)
+            worst = max(worst, asked / max(1, len(others)))
         return worst
 
-    command_t = next(
+    chosen = next(
         (float(t) for t in candidates if chatter(t) <= FIT_CHATTER and stray_yes(t) == 0), 0.99
     )
-    acting = {
-        c: max(command_t, next((float(t) for t in candidates if wrong_controls(c, t) == 0), 0.99))
-        for c in ACTING
-    }
-    each = ", ".join(f"{c.removeprefix('control ')} {t:.2f}" for c, t in acting.items())
-    lines = [f"control-word thresholds: {each} (none acts where it was not said)"]
-    for t in sorted({round(command_t - 0.1, 2), command_t, round(command_t + 0.1, 2)}):
-        summary = summarize(by_condition, thresholds_at(t, acting))
+    lines = []
+    for t in sorted({round(chosen - 0.1, 2), chosen, round(chosen + 0.1, 2)}):
+        summary = summarize(by_condition, t)
         right = " / ".join(f"{100 * s['carried_out_right'][0]:.1f}" for s in summary.values())
         nos = " / ".join(f"{s['nos_per_command']:.3f}" for s in summary.values())
-        chosen = " (chosen)" if t == command_t else ""
+        mark = " (chosen)" if t == chosen else ""
         lines.append(
-            f"command threshold {t:.2f}{chosen}: carried out right {right} %, 'no's per "
-            f"command {nos}, chatter proposed at most {100 * chatter(t):.1f} %"
+            f"threshold {t:.2f}{mark}: carried out right {right} %, 'no's per command {nos}, "
+            f"chatter proposed at most {100 * chatter(t):.1f} %"
         )
-    return command_t, acting, "\n".join(lines)
+    return chosen, "\n".join(lines)
+
+
+#: "yes" and "no" heard with nothing waiting change nothing.
+ANSWERS = ("control yes", "control no")
 
 
 def main() -> int:
@@ -730,13 +708,16 @@ def main() -> int:
 
 
 def report(by_condition: dict, json_path: Path | None) -> None:
-    """Print (and write to ``json_path``) the figures at the shipped model's thresholds."""
-    thresholds = shipped_thresholds()
-    print("thresholds: " + ", ".join(f"{k.removeprefix('control ')} {v:.4f}"
-                                     for k, v in thresholds.items()))  # fmt: skip
+    """Print (and write to ``json_path``) the figures at the shipped model's threshold, every
+    result scored again by the shipped model (so a run's records serve after a refit)."""
+    from facilitator.speech import confidence
+
+    model = confidence.load_model()
+    rescore(by_condition, model)
+    print(f"threshold: {model.threshold:.4f}")
     summaries = {
-        "benchmark voices": summarize(by_condition, thresholds, {"benchmark"}),
-        "held-out voices and recordings": summarize(by_condition, thresholds, {"held-out"}),
+        "benchmark voices": summarize(by_condition, model.threshold, {"benchmark"}),
+        "held-out voices and recordings": summarize(by_condition, model.threshold, {"held-out"}),
     }
     for title, summary in summaries.items():
         print_summary(summary, title)

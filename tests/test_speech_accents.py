@@ -104,7 +104,7 @@ def bingo_repertoire(bingo):
 def recognizers(bingo_repertoire):
     """Bingo's recognizer with the accents' variants, and one with the dictionary's alone;
     no thresholds, so what is compared is the sentence decoded."""
-    settings = RecognizerSettings(min_confidence=0.0, control_confidence=0.0)
+    settings = RecognizerSettings(min_confidence=0.0)
     return (
         CommandRecognizer(bingo_repertoire, PLAYERS, settings=settings),
         CommandRecognizer(bingo_repertoire, PLAYERS, settings=settings, accents=()),

@@ -1,23 +1,27 @@
 """The confirmation step as a whole: what is carried out after staff answer yes or no.
 
-A command is only *proposed*, and staff confirm it, so the recognizer proposes a command on
-less confidence than it needs to act on a control word ("undo", "pause", "new game" act at
-once; "yes" sends whatever waits). :func:`~facilitator.speech.confirm.answer_as_staff` plays
+A command is only *proposed*, and staff confirm it; a spoken control word that acts ("undo",
+"pause", "resume", "new game") is *asked* the same way, so nothing heard is done unconfirmed
+(but a "yes", which sends whatever waits). :func:`~facilitator.speech.confirm.answer_as_staff` plays
 results through a real :class:`~facilitator.speech.ConfirmationFlow` as a staff member answers
 it, and counts what was carried out, the "no"s said and the wrong actions: first on results
 made by hand, then on espeak-ng speech decoded by PocketSphinx through the live listener.
 """
 
+import json
+
+import numpy as np
 import pytest
 from test_speech_grammar import PLAYERS, SMALL
 from test_speech_recognizer import OTHER_SENTENCES, espeak, espeak_all, hear
 
+from facilitator.errors import DataFileError
 from facilitator.models import Command
 from facilitator.speech import CommandGrammar, ConfirmationFlow
 from facilitator.speech.audio import read_wav
-from facilitator.speech.confidence import load_model
-from facilitator.speech.confirm import Outcome, answer_as_staff
-from facilitator.speech.recognizer import CommandRecognizer, RecognizerSettings
+from facilitator.speech.confidence import FEATURES, load_model
+from facilitator.speech.confirm import Asked, Outcome, Passed, answer_as_staff
+from facilitator.speech.recognizer import CommandRecognizer
 from facilitator.speech.results import SpeechResult
 
 HINT_JOHN = Command(behavior="hint", target="p2")
@@ -62,14 +66,17 @@ def test_the_same_command_proposed_twice_is_carried_out_once():
     assert (outcome.proposals, outcome.declined) == (2, 1)
 
 
-def test_a_control_word_heard_in_chatter_is_a_wrong_action():
-    """A proposal waits for staff; "undo" and "pause" act at once, so chatter taken for one
-    is carried out with nobody asked."""
+def test_a_control_word_heard_in_chatter_is_asked_and_costs_a_no():
+    """A spoken "undo" or "pause" waits for a yes like a command, so chatter taken for one
+    is turned down; said, it is done once confirmed."""
     outcome = staff(result("undo", control="undo"), result("pause", control="pause"), said=None)
-    assert outcome.acted == ("undo", "pause") and outcome.wrong == 2
-    assert outcome.proposals == 0
+    assert outcome.acted == () and outcome.wrong == 0
+    assert (outcome.proposals, outcome.declined) == (2, 2)
     said = staff(result("undo", control="undo"), said="undo")
-    assert said.right and said.wrong == 0
+    assert said.right and said.acted == ("undo",) and said.wrong == 0
+    assert (said.proposals, said.declined) == (1, 0)
+    misheard = staff(result("undo", control="undo"), said="resume")
+    assert not misheard.right and misheard.acted == () and misheard.wrong == 0
 
 
 def test_chatter_proposed_costs_a_no_and_nothing_else():
@@ -101,15 +108,36 @@ def test_a_yes_or_no_answers_the_waiting_proposal():
 # --- the thresholds ------------------------------------------------------------------------
 
 
-def test_the_shipped_model_asks_at_least_as_much_of_a_control_word_as_of_a_proposal():
-    """Each control word that acts at once has its own threshold, none below the proposal's;
-    "yes" and "no" answer a proposal and are held to the proposal threshold."""
+def test_the_shipped_model_has_one_threshold_for_everything_proposed():
+    """One threshold for commands and spoken control words alike, since both are confirmed;
+    the file holds no other (a model with thresholds per control word is refused)."""
     model = load_model()
-    assert set(model.control_thresholds) == {"undo", "pause", "resume", "new_game"}
-    assert all(model.threshold <= t < 1 for t in model.control_thresholds.values())
-    assert max(model.control_thresholds.values()) > model.threshold
-    for control, needed in model.control_thresholds.items():
-        assert model.needed_by(control) == needed
+    assert 0.0 < model.threshold < 1.0 and len(model.hidden) > 0
+    assert "control_thresholds" not in model.model_dump()
+
+
+def test_a_model_whose_arrays_do_not_fit_its_features_is_refused(tmp_path):
+    """A model file is checked as it is read: one line naming the problem, never a model
+    that would fail (or silently misread) on the first utterance."""
+    base = load_model().model_dump(mode="json")
+    ok = tmp_path / "ok.json"
+    ok.write_text(json.dumps(base))
+    assert load_model(ok).probability(np.zeros(len(FEATURES))) == pytest.approx(
+        load_model().probability(np.zeros(len(FEATURES)))
+    )
+    cases = {
+        "short": {**base, "mean": base["mean"][:-1]},
+        "hidden": {**base, "hidden": [row[:-1] for row in base["hidden"]]},
+        "output": {**base, "weights": base["weights"][:-1]},
+        "old": {**base, "control_thresholds": {"undo": 0.9}},
+    }
+    for name, data in cases.items():
+        bad = tmp_path / f"{name}.json"
+        bad.write_text(json.dumps(data))
+        with pytest.raises(DataFileError) as caught:
+            load_model(bad)
+        assert str(caught.value).startswith(f"{bad}: not a confidence model"), name
+        assert "\n" not in str(caught.value)
 
 
 @pytest.fixture(scope="module")
@@ -122,22 +150,19 @@ def audio(tmp_path_factory):
     return tmp_path_factory.mktemp("speech_flow")
 
 
-def test_a_control_word_that_acts_needs_its_own_threshold(bingo, audio):
-    """With the threshold of the words that act at once above any confidence, a spoken
-    "undo" is not understood, while a spoken command and a "yes" (which answers a proposal,
-    and is held to the proposal threshold) still are."""
-    strict = RecognizerSettings(control_confidence=1.0)
-    recognizer = CommandRecognizer(bingo.repertoire(), PLAYERS, settings=strict)
-    aimed = next(b for b in bingo.repertoire().behaviors if b.target == "user")
-    command = f"{aimed.phrases[0]} john"
-    espeak_all(audio, [(s, "en-us", 150) for s in (command, "yes", "undo")])
-    (heard,) = hear(recognizer, read_wav(espeak(audio, command)))
-    assert heard.command == Command(behavior=aimed.name, target="p2")
-    (yes,) = hear(recognizer, read_wav(espeak(audio, "yes")))
-    assert yes.control == "yes"
-    (undo,) = hear(recognizer, read_wav(espeak(audio, "undo")))
-    assert undo.text == "undo" and undo.control is None and not undo.understood
-    assert recognizer.min_confidence <= undo.confidence < 1.0
+def test_a_spoken_undo_is_asked_and_done_after_yes(bingo, bingo_recognizer, audio):
+    """Decoded from speech, "undo" with nothing waiting is asked, and a spoken "yes" passes
+    it on to the app; typed, it is passed on at once."""
+    espeak_all(audio, [(s, "en-us", 150) for s in ("yes", "undo")])
+    flow = ConfirmationFlow(bingo_recognizer.grammar)
+    (undo,) = hear(bingo_recognizer, read_wav(espeak(audio, "undo")))
+    asked = flow.hear(undo)
+    assert isinstance(asked, Asked) and asked.control == "undo" and flow.asking == "undo"
+    assert "Undo the last step?" in asked.prompt
+    (yes,) = hear(bingo_recognizer, read_wav(espeak(audio, "yes")))
+    done = flow.hear(yes)
+    assert isinstance(done, Passed) and done.control == "undo" and flow.asking is None
+    assert isinstance(flow.type("undo"), Passed)
 
 
 # --- the counts, on decoded speech ---------------------------------------------------------

@@ -14,6 +14,8 @@ from facilitator.speech import CONTROL_PHRASES, CommandGrammar, ConfirmationFlow
 from facilitator.speech.confirm import (
     FLOW_EVENT,
     Accepted,
+    Asked,
+    Declined,
     Dropped,
     NothingWaiting,
     NotUnderstood,
@@ -231,7 +233,43 @@ def test_undo_withdraws_a_waiting_command_else_it_is_passed_on():
     assert isinstance(flow.type("dance please"), NotUnderstood)
 
 
+def test_a_spoken_control_word_is_asked_and_a_new_proposal_replaces_it():
+    """Heard, "new game" waits for yes or no as a command does (a word heard in chatter then
+    costs a "no"); "no" or "undo" turn it down, and a command heard meanwhile takes its
+    place; with a command waiting, a spoken "undo" withdraws the command."""
+    flow = ConfirmationFlow(CommandGrammar(SMALL, PLAYERS))
+    event = flow.hear(heard("new game", control="new_game"))
+    assert isinstance(event, Asked) and "Start a new game?" in event.prompt
+    assert isinstance(flow.hear(heard("no", control="no")), Declined) and flow.asking is None
+    flow.hear(heard("pause", control="pause"))
+    assert isinstance(flow.hear(heard("undo", control="undo")), Declined)
+    flow.hear(heard("resume", control="resume"))
+    event = flow.hear(heard("next question", Command(behavior="ask_question")))
+    assert isinstance(event, Proposed) and flow.asking is None
+    assert isinstance(flow.hear(heard("undo", control="undo")), Dropped)
+    flow.type("next question")
+    event = flow.hear(heard("new game", control="new_game"))  # asked, in the command's place
+    assert isinstance(event, Asked) and flow.pending is None and flow.asking == "new_game"
+    event = flow.hear(heard("pause", control="pause"))
+    assert isinstance(flow.answer(True), Passed) and flow.answer(True).kind == "nothing_waiting"
+    assert FLOW_EVENT.validate_json(FLOW_EVENT.dump_json(event)) == event
+
+
 def test_flow_events_round_trip_through_json():
     flow = ConfirmationFlow(CommandGrammar(SMALL, PLAYERS))
     event = flow.type("give a hint player two")
     assert FLOW_EVENT.validate_json(FLOW_EVENT.dump_json(event)) == event
+
+
+def test_a_number_in_a_players_name_is_said_as_a_word():
+    """Default names such as "Singer 2" are said "singer two"; a number beyond the number
+    words is one clear error saying to write it as words."""
+    singers = (Player(id="a", name="Singer 1", seat=0), Player(id="b", name="Singer 2", seat=1))
+    grammar = CommandGrammar(SMALL, singers)
+    assert grammar.interpret("give a hint singer two").command == Command(
+        behavior="hint", target="b"
+    )
+    assert grammar.interpret("give a hint singer") is None  # a first name both share
+    with pytest.raises(FacilitatorError) as caught:
+        CommandGrammar(SMALL, (Player(id="a", name="Table 40", seat=0),))
+    assert "'40'" in str(caught.value) and "write numbers as words" in str(caught.value)

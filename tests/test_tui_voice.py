@@ -41,6 +41,8 @@ def test_spoken_commands_are_confirmed_before_they_are_sent(tmp_path):
         speak(tmp_path, "yes", "yes"),
         speak(tmp_path, "chatter", "what a lovely day it is today"),
         speak(tmp_path, "joke", "tell a joke"),
+        speak(tmp_path, "undo", "undo"),
+        speak(tmp_path, "undo-again", "undo"),
     ]
 
     voice = VoiceInput(wavs)
@@ -103,6 +105,18 @@ def test_spoken_commands_are_confirmed_before_they_are_sent(tmp_path):
             await pilot.press("n")
             assert len(demo.steps) == 2
             assert "Dropped" in str(screen.query_one("#proposal").render())
+
+            # A spoken "undo" is asked as a command is: n keeps the step, y takes it back.
+            for answer, steps in (("n", 2), ("y", 1)):
+                await pilot.press("space")
+                await heard(pilot)
+                assert isinstance(app.screen, ConfirmDialog)
+                assert "Undo the last step" in str(app.screen.question)
+                assert len(demo.steps) == 2
+                await pilot.press(answer)
+                assert len(demo.steps) == steps
+            assert "Not done: Undo the last step" in app.session.messages.messages[-2].text
+            assert app.session.messages.messages[-1].text.startswith("↶ undone: step 2")
 
             # No recording left: one line, and the keys keep working.
             await pilot.press("space")

@@ -118,6 +118,34 @@ def add_pronounce(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
 
 
+def add_voices(parser: argparse.ArgumentParser) -> None:
+    """``--voices DIR``: where voice profiles are kept (``facilitator enroll`` writes them)."""
+    parser.add_argument(
+        "--voices", type=file_path, default=None, metavar="DIR",
+        help="where profiles are kept (default: $XDG_DATA_HOME/facilitator/voices)",
+    )  # fmt: skip
+
+
+def add_voice(parser: argparse.ArgumentParser) -> None:
+    """``--voice NAME`` and ``--voices DIR`` of the commands that listen."""
+    parser.add_argument(
+        "--voice", type=plain_text, default=None, metavar="NAME",
+        help="listen with this staff member's voice profile, made with facilitator enroll "
+        "(default: the standard model)",
+    )  # fmt: skip
+    add_voices(parser)
+
+
+def voice_profile(args: argparse.Namespace) -> Path | None:
+    """The checked profile folder ``--voice`` names in ``--voices``, or None without
+    ``--voice``; one line for an unknown name (naming those there are) or a broken profile."""
+    if args.voice is None:
+        return None
+    from facilitator.speech.enrol import find_profile, voices_root
+
+    return find_profile(args.voice, args.voices if args.voices is not None else voices_root())
+
+
 def pronunciations(pairs: list[str]) -> dict[str, str]:
     """``["word=PH ONES", ...]`` as a mapping; one clear error for a malformed pair."""
     from facilitator.speech.pronounce import check_phones

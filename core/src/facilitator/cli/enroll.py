@@ -16,7 +16,14 @@ import sys
 import tempfile
 from pathlib import Path
 
-from facilitator.cli.common import add_activity, file_path, plain_text, seed_number, whole_number
+from facilitator.cli.common import (
+    add_activity,
+    add_voices,
+    file_path,
+    plain_text,
+    seed_number,
+    whole_number,
+)
 from facilitator.errors import FacilitatorError
 
 #: The longest a prompt's recording may run, in seconds.
@@ -46,10 +53,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="MLLR (a transform, safe on little speech), MAP (re-estimates the model; needs "
         "ten minutes or more) or auto (MAP from ten minutes of speech on)",
     )  # fmt: skip
-    parser.add_argument(
-        "--voices", type=file_path, default=None, metavar="DIR",
-        help="where profiles are kept (default: $XDG_DATA_HOME/facilitator/voices)",
-    )  # fmt: skip
+    add_voices(parser)
     parser.add_argument("--force", action="store_true", help="replace an existing profile")
     parser.add_argument("--device", default=None, metavar="DEVICE", help="microphone to use")
     parser.add_argument("--players", type=whole_number, default=None, help="players named")

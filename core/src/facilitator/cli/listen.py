@@ -5,7 +5,8 @@ target) or control word, or neither when the speech was not understood, the conf
 the decode time. Recordings are read block by block, so an hour-long one takes no more memory
 than a short one, and split into utterances by the same endpointer as the microphone, so one
 file may hold several commands. Without ``--wav`` it listens to the microphone until
-interrupted (Ctrl+C).
+interrupted (Ctrl+C). ``--voice NAME`` listens with a staff member's voice profile
+(``facilitator enroll``).
 """
 
 import argparse
@@ -15,10 +16,12 @@ import sys
 from facilitator.cli.common import (
     add_activity,
     add_pronounce,
+    add_voice,
     file_path,
     plain_text,
     pronunciations,
     seed_number,
+    voice_profile,
     whole_number,
 )
 from facilitator.errors import FacilitatorError
@@ -55,6 +58,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         help="session seed, which names the players (default 0)",
     )
     add_pronounce(parser)
+    add_voice(parser)
     parser.add_argument(
         "--device", default=None, metavar="DEVICE",
         help="microphone to use: its number or part of its name (default: the system's)",
@@ -119,13 +123,18 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.wav is not None and args.device is not None:
         raise FacilitatorError("--device picks a microphone; leave it out with --wav")
+    if args.voices is not None and args.voice is None:
+        raise FacilitatorError("--voices says where profiles are; name one with --voice NAME")
     given = pronunciations(args.pronounce)
+    profile = voice_profile(args)
     repertoire, players = session(args)
     # Check every file first, so a bad one is reported before any decoding starts; each is
     # then read in blocks, never whole.
     recordings = [open_wav(path) for path in args.wav or ()]
     settings = RecognizerSettings(min_confidence=args.min_confidence)
-    recognizer = recognizer_for(repertoire, players, settings=settings, pronunciations=given)
+    recognizer = recognizer_for(
+        repertoire, players, voice=profile, settings=settings, pronunciations=given
+    )
 
     def emit(results) -> None:
         for result in results:

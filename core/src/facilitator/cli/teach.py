@@ -1,4 +1,8 @@
-"""``facilitator teach [ACTIVITY]``: the teaching app, where staff demonstrate, teach and watch."""
+"""``facilitator teach [ACTIVITY]``: the teaching app, where staff demonstrate, teach and watch.
+
+``--voice NAME`` listens with a staff member's voice profile (``facilitator enroll``); the app
+offers the others kept in ``--voices`` in its command palette.
+"""
 
 import argparse
 import sys
@@ -7,10 +11,12 @@ from pathlib import Path
 from facilitator.cli.activity_options import OfferedOptions, own_options
 from facilitator.cli.common import (
     add_pronounce,
+    add_voice,
     file_path,
     plain_text,
     pronunciations,
     seed_number,
+    voice_profile,
     whole_number,
 )
 
@@ -66,6 +72,7 @@ def add_parser(sub: argparse._SubParsersAction) -> argparse.ArgumentParser:
         "--device", metavar="MICROPHONE", help="the microphone to listen to (a name or a number)"
     )
     add_pronounce(parser)
+    add_voice(parser)
     return parser
 
 
@@ -100,6 +107,7 @@ def run(args: argparse.Namespace) -> int:
             f"--names gives {len(names)} names for --players {args.players}; give one per player"
         )
     given = pronunciations(args.pronounce)
+    profile = voice_profile(args)
     for wav in args.wav or ():
         if not wav.is_file():
             raise FacilitatorError(f"{wav}: no such recording; give the path of a WAV file")
@@ -128,7 +136,9 @@ def run(args: argparse.Namespace) -> int:
         args.activity,
         data_root=root,
         options=options,
-        voice=voice_input(args.wav, device=device, pronunciations=given),
+        voice=voice_input(
+            args.wav, device=device, pronunciations=given, profile=profile, voices=args.voices
+        ),
         host=host,
     )
     app.run()

@@ -24,9 +24,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from facilitator.errors import DataFileError
+from facilitator.jsonio import read_json_model
 from facilitator.models import FrozenModel
 
 #: Decoder frames per second (10 ms frames).
@@ -69,12 +70,10 @@ class ConfidenceModel(FrozenModel):
     (``weights``, ``bias``). The hidden layer lets the model weigh the evidence differently in
     noise, where every sentence fits the audio less well, than in a quiet room.
 
-    ``threshold`` is the confidence a command needs to be *proposed* (and "yes" or "no" to
-    answer a proposal): staff confirm every proposal, so a wrong one costs a "no" while a
-    right one rejected costs saying it again. ``control_thresholds`` holds what each of
-    "undo", "pause", "resume" and "new_game" needs (``control_threshold`` for one it does not
-    name, ``threshold`` when that is None): they act at once, so one heard in chatter is never
-    confirmed by anyone.
+    ``threshold`` is the confidence a command or a spoken control word needs to be
+    *proposed* (and "yes" or "no" to answer a proposal): staff confirm every proposal, so a
+    wrong one costs a "no" while a right one rejected costs saying it again. Every array must
+    have one entry per feature (or per hidden unit), as the file is checked when it is read.
     """
 
     features: tuple[str, ...]
@@ -84,15 +83,19 @@ class ConfidenceModel(FrozenModel):
     hidden_bias: tuple[float, ...] = ()
     weights: tuple[float, ...]
     bias: float
-    threshold: float
-    control_threshold: float | None = Field(default=None, ge=0, le=1)
-    control_thresholds: dict[str, float] = Field(default_factory=dict)
+    threshold: float = Field(ge=0, le=1)
     fitted_on: str = ""
 
-    def needed_by(self, control: str) -> float:
-        """The confidence the control word ``control`` ("undo", "new_game", …) needs."""
-        general = self.threshold if self.control_threshold is None else self.control_threshold
-        return self.control_thresholds.get(control, general)
+    @model_validator(mode="after")
+    def _shapes(self) -> "ConfidenceModel":
+        n = len(self.features)
+        if len(self.mean) != n or len(self.scale) != n:
+            raise ValueError("mean and scale need one value per feature")
+        if any(len(row) != n for row in self.hidden) or len(self.hidden_bias) != len(self.hidden):
+            raise ValueError("every hidden unit needs one weight per feature and a bias")
+        if len(self.weights) != (len(self.hidden) or n):
+            raise ValueError("the output needs one weight per hidden unit (or feature)")
+        return self
 
     def probability(self, values: np.ndarray) -> float:
         """The probability for one feature vector (0 when a feature is missing)."""
@@ -123,8 +126,8 @@ def load_model(path: Path = MODEL_FILE) -> ConfidenceModel:
     if not path.exists():
         return UNFITTED
     try:
-        model = ConfidenceModel.model_validate_json(path.read_text())
-    except ValueError as exc:
+        model = read_json_model(path, ConfidenceModel, "confidence model")
+    except DataFileError as exc:
         raise DataFileError(f"{path}: not a confidence model ({exc})") from None
     if model.features != FEATURES:
         raise DataFileError(

@@ -8,9 +8,12 @@ to show. Nothing reaches the simulator until the event is :class:`Accepted`.
 
 - A command is *proposed*; a new command while one is waiting replaces it.
 - "yes" accepts the waiting command, "no" drops it; with nothing waiting they change nothing.
-- "undo" withdraws a waiting command; with nothing waiting it is passed on for the app to
-  undo the last accepted one. "pause", "resume" and "new game" are always passed on.
-- Speech that is not understood leaves a waiting command waiting.
+- "undo" withdraws a waiting command. Spoken with nothing waiting, "undo" (take back the last
+  step), "pause", "resume" and "new game" are *asked* as a command is proposed, and passed
+  on to the app only after a "yes": a word heard in chatter or noise, or one word heard as
+  another ("resume" as "undo"), then costs a "no" instead of an action nobody wanted. Typed
+  (or keyed), they are certain and passed on at once.
+- Speech that is not understood leaves what waits waiting.
 
 :func:`answer_as_staff` plays results through a flow as a staff member answers it (yes to the
 command they said, no to every other proposal) and tallies what was carried out: how the
@@ -41,6 +44,16 @@ class Proposed(FrozenModel):
     replaced: Command | None = None
 
 
+class Asked(FrozenModel):
+    """A spoken control word waits for yes or no before it is passed on."""
+
+    kind: Literal["asked"] = "asked"
+    control: Control
+    heard: str
+    confidence: float
+    prompt: str
+
+
 class Accepted(FrozenModel):
     """The waiting command was confirmed: send it to the simulator."""
 
@@ -57,8 +70,16 @@ class Dropped(FrozenModel):
     prompt: str
 
 
+class Declined(FrozenModel):
+    """The control word asked about was turned down (or withdrawn with "undo")."""
+
+    kind: Literal["declined"] = "declined"
+    control: Control
+    prompt: str
+
+
 class Passed(FrozenModel):
-    """A control word for the app itself: undo the last command, pause, resume, new game."""
+    """A control word for the app itself: undo the last step, pause, resume, new game."""
 
     kind: Literal["control"] = "control"
     control: Control
@@ -82,19 +103,32 @@ class NothingWaiting(FrozenModel):
 
 
 FlowEvent = Annotated[
-    Proposed | Accepted | Dropped | Passed | NotUnderstood | NothingWaiting,
+    Proposed | Asked | Accepted | Dropped | Declined | Passed | NotUnderstood | NothingWaiting,
     Field(discriminator="kind"),
 ]
 #: Reads and writes flow events as JSON (for logs and the app's tests).
 FLOW_EVENT = TypeAdapter(FlowEvent)
 
+#: What each control word that acts does, in staff's words (for the question and messages).
+CONTROL_TITLES: dict[Control, str] = {
+    "undo": "Undo the last step",
+    "pause": "Pause",
+    "resume": "Resume",
+    "new_game": "Start a new game",
+}
+
 
 class ConfirmationFlow:
-    """Propose → yes/no, for one teaching session; ``pending`` is the command waiting."""
+    """Propose → yes/no, for one teaching session.
+
+    ``pending`` is the command waiting for yes or no, ``asking`` the control word waiting;
+    at most one of them is set.
+    """
 
     def __init__(self, grammar: CommandGrammar) -> None:
         self.grammar = grammar
         self.pending: Command | None = None
+        self.asking: Control | None = None
 
     def describe(self, command: Command) -> str:
         """A command in staff's words: the behavior's title, and the player's name."""
@@ -109,7 +143,11 @@ class ConfirmationFlow:
         if result.command is not None:
             return self._propose(result.command, result.text, result.confidence)
         if result.control is not None:
-            return self._control(result.control)
+            # "undo" withdraws what waits; every other control word is asked, and takes the
+            # place of what waits as a new command would.
+            if result.control in ("yes", "no") or (result.control == "undo" and self._waiting):
+                return self._control(result.control)
+            return self._ask(result.control, result.text, result.confidence)
         heard = result.text or "…"
         return NotUnderstood(heard=result.text, prompt=f"Not understood: “{heard}”; say it again")
 
@@ -132,23 +170,37 @@ class ConfirmationFlow:
         """A yes or no from a button or key."""
         return self._control("yes" if yes else "no")
 
+    @property
+    def _waiting(self) -> bool:
+        return self.pending is not None or self.asking is not None
+
     def _propose(self, command: Command, heard: str, confidence: float) -> Proposed:
-        replaced, self.pending = self.pending, command
+        replaced, self.pending, self.asking = self.pending, command, None
         prompt = f"Heard “{heard}” → {self.describe(command)}. Send it? (yes / no)"
         return Proposed(
             command=command, heard=heard, confidence=confidence, prompt=prompt, replaced=replaced
         )
 
+    def _ask(self, control: Control, heard: str, confidence: float) -> Asked:
+        self.pending, self.asking = None, control
+        prompt = f"Heard “{heard}” → {CONTROL_TITLES[control]}? (yes / no)"
+        return Asked(control=control, heard=heard, confidence=confidence, prompt=prompt)
+
     def _control(self, control: Control) -> FlowEvent:
-        pending = self.pending
-        if control in ("yes", "no", "undo") and pending is not None:
-            self.pending = None
+        pending, asking = self.pending, self.asking
+        if control in ("yes", "no", "undo") and (pending is not None or asking is not None):
+            self.pending = self.asking = None
+            if asking is not None:
+                if control == "yes":
+                    return Passed(control=asking, prompt=CONTROL_TITLES[asking])
+                return Declined(control=asking, prompt=f"Not done: {CONTROL_TITLES[asking]}")
+            assert pending is not None
             if control == "yes":
                 return Accepted(command=pending, prompt=f"Sent: {self.describe(pending)}")
             return Dropped(command=pending, prompt=f"Dropped: {self.describe(pending)}")
         if control in ("yes", "no"):
-            return NothingWaiting(control=control, prompt=f"“{control}”: no command is waiting")
-        return Passed(control=control, prompt=control.replace("_", " ").capitalize())
+            return NothingWaiting(control=control, prompt=f"“{control}”: nothing is waiting")
+        return Passed(control=control, prompt=CONTROL_TITLES[control])
 
 
 class Outcome(FrozenModel):
@@ -157,8 +209,8 @@ class Outcome(FrozenModel):
     ``waiting`` is the proposal that waited when it was said (what a "yes" or "no" answers),
     ``carried_out`` the commands sent to the simulator, ``dropped`` those turned down or
     withdrawn, ``acted`` the control words passed on to the app (undo, pause, resume, new
-    game), ``proposals`` how many commands were proposed, and ``declined`` how many of them
-    staff turned down with a "no".
+    game), ``proposals`` how many commands were proposed and control words asked, and
+    ``declined`` how many of them staff turned down with a "no".
     """
 
     said: Command | Control | None = None
@@ -198,7 +250,8 @@ def answer_as_staff(
     waiting: Command | None = None,
 ) -> Outcome:
     """Feed ``results`` (one utterance after another) to ``flow`` and answer every proposal
-    at once as staff would: yes when it is ``said`` (the first time), no otherwise.
+    (and every control word asked) at once as staff would: yes when it is ``said`` (the first
+    time), no otherwise.
 
     ``waiting`` is proposed first, as the command a spoken "yes" or "no" answers.
     """
@@ -210,9 +263,10 @@ def answer_as_staff(
     proposals = declined = 0
     for result in results:
         event = flow.hear(result)
-        if isinstance(event, Proposed):
+        if isinstance(event, Proposed | Asked):
             proposals += 1
-            wanted = event.command == said and said not in carried
+            asked = event.command if isinstance(event, Proposed) else event.control
+            wanted = asked == said and said not in (*carried, *acted)
             event = flow.answer(wanted)
             declined += not wanted
         if isinstance(event, Accepted):

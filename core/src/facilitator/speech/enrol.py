@@ -24,6 +24,8 @@ voices far better and real people worse. :func:`held_out_check` decodes recordin
 adaptation did not use.
 """
 
+import functools
+import math
 import os
 import re
 import shutil
@@ -212,20 +214,110 @@ def decoder_options(profile: Path | None) -> dict[str, str]:
 
 
 def read_profile(folder: Path) -> Profile:
-    """The profile in ``folder``, or one error saying what is wrong."""
-    path = folder / PROFILE_FILE
+    """The profile in ``folder``, checked as far as can be before PocketSphinx reads it; one
+    line saying what is wrong otherwise.
+
+    ``profile.json`` must be a profile (one line naming the first problem), the files its
+    method needs must be there, and an MLLR transform must have the model's feature streams
+    (PocketSphinx applies one stream by stream without checking, and crashes on a mismatch).
+    """
+    from facilitator.jsonio import read_json_model
+
+    again = f"enroll again: facilitator enroll ACTIVITY --name {folder.name} --force"
+    if not (folder / PROFILE_FILE).is_file():
+        raise DataFileError(f"{folder}: no {PROFILE_FILE}, so no voice profile; {again}")
     try:
-        profile = Profile.model_validate_json(path.read_text())
-    except OSError as exc:
-        raise DataFileError(
-            f"{folder}: no voice profile ({exc.strerror}); make one with facilitator enroll"
-        ) from None
-    except ValueError as exc:
-        raise DataFileError(f"{path}: not a voice profile ({exc})") from None
+        profile = read_json_model(folder / PROFILE_FILE, Profile, "voice profile")
+    except DataFileError as exc:  # read as every file is, in one line; then what to do
+        raise DataFileError(f"{exc}; {again}") from None
     needed = folder / ("model" if profile.method == "map" else "mllr_matrix")
     if not needed.exists():
-        raise DataFileError(f"{folder}: the profile's {needed.name} is missing; enroll again")
+        raise DataFileError(f"{folder}: the profile's {needed.name} is missing; {again}")
+    if profile.method == "mllr":
+        _check_transform(needed, again)
     return profile
+
+
+def profile_names(root: Path) -> list[str]:
+    """The profiles kept in ``root``, by name: its folders holding a ``profile.json``.
+
+    A folder being written by ``facilitator enroll`` (named with a leading dot) is left out.
+    """
+
+    def named(folder: Path) -> bool:
+        try:
+            check_name(folder.name)
+        except FacilitatorError:
+            return False
+        return (folder / PROFILE_FILE).is_file()
+
+    try:
+        folders = list(root.iterdir())
+    except OSError:  # no profiles yet, or a folder this user may not read: none to offer
+        return []
+    return sorted(f.name for f in folders if named(f))
+
+
+def find_profile(name: str, root: Path) -> Path:
+    """The checked folder of the profile ``name`` in ``root``; one line naming those there are."""
+    folder = root / check_name(name)
+    if not folder.is_dir():
+        names = profile_names(root)
+        there = f"profiles there: {', '.join(names)}" if names else "there are none yet"
+        raise FacilitatorError(
+            f"no voice profile {name!r} in {root} ({there}); make one with "
+            f"facilitator enroll ACTIVITY --name {name}"
+        )
+    read_profile(folder)
+    return folder
+
+
+@functools.cache
+def _model_streams() -> tuple[int, ...]:
+    """The length of each feature stream of the wheel's model, read from its ``means`` header.
+
+    The en-us model keeps its 39 features as three streams of 13, and PocketSphinx applies a
+    transform stream by stream without checking that the transform has as many.
+    """
+    data = (base_model() / "means").read_bytes()
+    start = data.index(b"endhdr\n") + len(b"endhdr\n") + 4  # after the byte-order mark
+    _, streams, _ = struct.unpack_from("<III", data, start)
+    return struct.unpack_from(f"<{streams}I", data, start + 12)
+
+
+def _check_transform(path: Path, again: str) -> None:
+    """One line unless ``path`` is an MLLR transform for the model's streams, as
+    ``mllr_solve`` writes it: classes, streams, then per stream its length and, per class,
+    the matrix A, the bias b and the variance scale."""
+    try:
+        words = path.read_text(encoding="ascii").split()
+        numbers = [float(w) for w in words]
+    except (OSError, ValueError) as exc:  # unreadable, not text, or a word that is no number
+        raise DataFileError(f"{path}: not an MLLR transform ({exc}); {again}") from None
+    streams = _model_streams()
+    if (
+        len(numbers) < 2
+        or not numbers[0].is_integer()
+        or numbers[0] < 1
+        or numbers[1] != len(streams)
+    ):
+        raise DataFileError(
+            f"{path}: not an MLLR transform for this model (it needs {len(streams)} feature "
+            f"streams); {again}"
+        )
+    classes, at = int(numbers[0]), 2
+    for n, length in enumerate(streams, 1):
+        size = classes * (length * length + 2 * length)
+        if at >= len(numbers) or numbers[at] != length or len(numbers) < at + 1 + size:
+            raise DataFileError(
+                f"{path}: stream {n} of the MLLR transform is not of length {length} or is cut "
+                f"short; {again}"
+            )
+        if not all(math.isfinite(x) for x in numbers[at + 1 : at + 1 + size]):
+            raise DataFileError(
+                f"{path}: the MLLR transform holds a number that is not finite; {again}"
+            )
+        at += 1 + size
 
 
 # --- adapting ----------------------------------------------------------------------------------

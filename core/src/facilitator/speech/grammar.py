@@ -105,7 +105,11 @@ class CommandGrammar:
         refs: dict[tuple[str, ...], list[str]] = {}
         for player in self.players:
             source = f"player {player.name!r} (id {player.id})"
-            full = words_of(player.name)
+            # "Singer 2" is said "singer two": numbers in a name are read as words.
+            full = tuple(
+                NUMBER_WORDS[int(w) - 1] if w.isdigit() and 1 <= int(w) <= len(NUMBER_WORDS) else w
+                for w in words_of(player.name)
+            )
             if not full:
                 raise FacilitatorError(f"{source}: the name has no letters a grammar can use")
             self._note(full, source)

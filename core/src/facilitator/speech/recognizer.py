@@ -27,7 +27,7 @@ from facilitator.errors import FacilitatorError
 from facilitator.models import FrozenModel, Repertoire
 from facilitator.speech import confidence
 from facilitator.speech.enrol import decoder_options
-from facilitator.speech.grammar import CommandGrammar, Meaning, Player
+from facilitator.speech.grammar import CommandGrammar, Player
 from facilitator.speech.pronounce import ACCENTS, accent_phones, espeak_phones, resolve
 from facilitator.speech.results import SpeechResult
 
@@ -40,11 +40,9 @@ _LOOP = "phones"
 class RecognizerSettings(FrozenModel):
     """How the recognizer decodes, rejects and finds the ends of utterances.
 
-    ``min_confidence`` (what a command needs to be proposed, and "yes" or "no" to answer a
-    proposal) and ``control_confidence`` (what "undo", "pause", "resume" and "new game" need,
-    as they act without confirmation) default to the thresholds fitted with the confidence
-    model; ``min_confidence`` alone holds for both. A live
-    utterance ends before the endpointer hears silence only when its sentence is a command
+    ``min_confidence`` (what a command or a control word needs to be proposed, and "yes" or
+    "no" to answer a proposal) defaults to the threshold fitted with the confidence model. A
+    live utterance ends before the endpointer hears silence only when its sentence is a command
     understood with at least ``early_confidence`` (a sentence that merely *starts* like one,
     "yes please, a little more soup", must not end early as "yes").
     ``noise_floor`` is the standard deviation (in 16-bit sample units, about -61 dBFS) of
@@ -57,7 +55,6 @@ class RecognizerSettings(FrozenModel):
     gaussians: int = Field(default=8, ge=1, le=64)
     noise_floor: float = Field(default=60.0, ge=0)
     min_confidence: float | None = Field(default=None, ge=0, le=1)
-    control_confidence: float | None = Field(default=None, ge=0, le=1)
     endpointer_window: float = Field(default=0.3, gt=0)
     endpointer_ratio: float = Field(default=0.9, gt=0, lt=1)
     loop_beam: float = Field(default=1e-20, gt=0, lt=1)
@@ -199,27 +196,11 @@ class CommandRecognizer:
 
     @property
     def min_confidence(self) -> float:
-        """Commands below this confidence are "not understood" rather than proposed."""
+        """Below this confidence a sentence is "not understood" rather than proposed: a command
+        and a control word alike, as every one is confirmed
+        (:class:`~facilitator.speech.confirm.ConfirmationFlow`)."""
         chosen = self.settings.min_confidence
         return self.model.threshold if chosen is None else chosen
-
-    @property
-    def control_confidence(self) -> float:
-        """The most that "undo", "pause", "resume" or "new game" needs (see :meth:`needed`)."""
-        return max(self.needed(Meaning(control=c)) for c in ("undo", "pause", "resume", "new_game"))
-
-    def needed(self, meaning: Meaning) -> float:
-        """The confidence ``meaning`` needs to be understood: a command, or "yes" or "no" (which
-        answer a proposal), :attr:`min_confidence`; a control word that acts at once, its own
-        fitted threshold (``control_confidence`` of the settings, or ``min_confidence`` alone,
-        overrides it)."""
-        control = meaning.control
-        if control is None or control in ("yes", "no"):
-            return self.min_confidence
-        for chosen in (self.settings.control_confidence, self.settings.min_confidence):
-            if chosen is not None:
-                return chosen
-        return self.model.needed_by(control)
 
     def begin(self, *, start_s: float = 0.0, source: str | None = None) -> "Utterance":
         """Start an utterance; feed it audio and finish it (one at a time per recognizer)."""
@@ -305,7 +286,7 @@ class Utterance:
         score = 0.0
         if meaning is not None:
             score = confidence.estimate(evidence, self._recognizer.model)
-        understood = meaning is not None and score >= self._recognizer.needed(meaning)
+        understood = meaning is not None and score >= self._recognizer.min_confidence
         if evidence.last_word_end is not None:
             self.speech_end_s = self.start_s + evidence.last_word_end / confidence.FRAMES_PER_S
         self.finish_ms = (time.thread_time() - started) * 1000
@@ -334,11 +315,21 @@ def recognizer_for(
     players: Sequence[Player] = (),
     **options: object,
 ) -> CommandRecognizer:
-    """A recognizer, with PocketSphinx's absence reported as one clear error."""
+    """A recognizer, with PocketSphinx's absence, or its refusal of a voice profile's files
+    (``voice=``), reported as one clear error."""
     try:
         import pocketsphinx  # noqa: F401
     except ImportError:
         raise FacilitatorError(
             "speech needs the pocketsphinx package (pip install pocketsphinx)"
         ) from None
-    return CommandRecognizer(repertoire, players, **options)  # type: ignore[arg-type]
+    voice = options.get("voice")
+    try:
+        return CommandRecognizer(repertoire, players, **options)  # type: ignore[arg-type]
+    except RuntimeError as exc:  # PocketSphinx says only that it failed to initialise
+        if not isinstance(voice, Path):
+            raise
+        raise FacilitatorError(
+            f"voice profile {voice.name}: the speech recognizer cannot load it ({exc}); "
+            f"enroll again: facilitator enroll ACTIVITY --name {voice.name} --force"
+        ) from None

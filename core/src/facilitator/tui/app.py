@@ -3,7 +3,7 @@
 The app itself only switches between screens and keeps the :class:`ActivitySession` they
 share; each screen lives in :mod:`facilitator.tui.screens`. It also keeps the history of
 every message shown (ctrl+l), offers every behavior and action in the command palette
-(ctrl+p), and asks before ctrl+c quits.
+(ctrl+p), with the voice profiles staff can listen with, and asks before ctrl+c quits.
 """
 
 import gc
@@ -12,6 +12,7 @@ from functools import partial
 from pathlib import Path
 from typing import ClassVar
 
+from textual import work
 from textual.app import App
 from textual.binding import Binding, BindingType
 from textual.notifications import SeverityLevel
@@ -32,6 +33,7 @@ from facilitator.tui.screens.setup import SetupScreen
 from facilitator.tui.screens.teach import TeachScreen
 from facilitator.tui.screens.watch import WatchScreen
 from facilitator.tui.session import ActivitySession, MessageLog, StartOptions
+from facilitator.tui.voice import VoiceInput
 
 
 def _freeze_heap() -> None:
@@ -275,11 +277,67 @@ class TeachingApp(App[None]):
                 if not (self.is_screen_installed(name) and self.get_screen(name) is screen):
                     run = partial(self.action_show, name)
                     yield PaletteCommand(f"Go to {name.capitalize()}", what, run)
+        yield from self._voice_commands()
         yield PaletteCommand("Keys", "F1 · every key, in words", self.action_help)
         yield PaletteCommand("Messages", "ctrl+l · every message shown", self.action_messages)
         yield PaletteCommand("Quit", "ctrl+q · an unfinished game stays resumable", self.exit)
+
+    # --- the voice profile ------------------------------------------------------------------
+
+    def _voice_commands(self) -> Iterator[PaletteCommand]:
+        """A command per voice profile kept in the voices folder, and one for the standard
+        model; listed unasked once there is a profile to choose."""
+        voice = self.voice
+        if not isinstance(voice, VoiceInput):
+            return
+        names = voice.profiles()
+        choices: list[tuple[str, str, Path | None]] = [
+            (name, f"listen with {name}'s voice profile", voice.voices / name) for name in names
+        ]
+        choices.append(("standard model", "listen with the model as shipped", None))
+        for name, what, profile in choices:
+            in_use = " · in use" if profile == voice.profile else ""
+            run = partial(self.choose_voice, profile)
+            yield PaletteCommand(f"Voice: {name}", what + in_use, run, discover=bool(names))
+
+    def choose_voice(self, profile: Path | None) -> None:
+        """Listen with the voice ``profile`` folder (None: the standard model) from the next
+        spoken command on; one that cannot be loaded is a message, and the one in use stays."""
+        session = self.session
+        demo = session.demonstration if session is not None else None
+        repertoire = session.repertoire if session is not None else None
+        users = demo.observation.users if demo is not None else ()
+        self._use_voice(profile, repertoire, users)
+
+    @work(thread=True, group="voice-profile")
+    def _use_voice(self, profile: Path | None, repertoire, users) -> None:
+        # Building the recognizer takes a moment, and waits for a listening under way to end.
+        voice = self.voice
+        assert isinstance(voice, VoiceInput)
+        try:
+            voice.use(profile, repertoire, users)
+        except FacilitatorError as exc:
+            message = f"{exc}; still listening with {_heard_with(voice)}"
+            self.call_from_thread(self.notify, message, severity="error", markup=False)
+            return
+        self.call_from_thread(self._voice_changed)
+
+    def _voice_changed(self) -> None:
+        assert isinstance(self.voice, VoiceInput)
+        if self.is_screen_installed("demonstrate"):
+            screen = self.get_screen("demonstrate")
+            if isinstance(screen, DemonstrateScreen) and screen.is_mounted:
+                screen.show_voice()
+        self.notify(f"Listening with {_heard_with(self.voice)}", markup=False)
 
     def on_unmount(self) -> None:
         # Closing leaves an unfinished game resumable: every step is already on disk.
         if self.session is not None:
             self.session.close()
+
+
+def _heard_with(voice: VoiceInput) -> str:
+    """The model ``voice`` listens with, in staff words."""
+    if voice.profile is None:
+        return "the standard model"
+    return f"{voice.profile_name}'s voice profile"

@@ -8,6 +8,10 @@ worker thread. Without a microphone, PortAudio or pocketsphinx it raises one cle
 :class:`~facilitator.errors.FacilitatorError`, and the keys keep working; a microphone that
 cannot be used is :class:`NoMicrophone`, whose message is short and in staff words, the
 technical reason kept apart for the message history.
+
+It listens with a staff member's voice profile (``facilitator enroll``,
+:mod:`facilitator.speech.enrol`) or the model as shipped, and :meth:`VoiceInput.use` changes
+the profile while the app runs.
 """
 
 import threading
@@ -37,8 +41,23 @@ class NoMicrophone(FacilitatorError):
         self.detail = detail
 
 
+#: What the indicator calls the model as shipped, used without a profile.
+STANDARD = "standard"
+
+
+# --- voice profiles ----------------------------------------------------------------------------
+
+
+# --- listening ---------------------------------------------------------------------------------
+
+
 class VoiceInput:
-    """Hears one command at a time, from the microphone or from ``wavs`` in turn."""
+    """Hears one command at a time, from the microphone or from ``wavs`` in turn.
+
+    ``profile`` is the voice profile folder to listen with (None: the wheel's model);
+    ``voices`` is where profiles are kept, for choosing another (default
+    ``$XDG_DATA_HOME/facilitator/voices``).
+    """
 
     def __init__(
         self,
@@ -46,15 +65,68 @@ class VoiceInput:
         *,
         device: int | str | None = None,
         pronunciations: Mapping[str, str] | None = None,
+        profile: Path | None = None,
+        voices: Path | None = None,
     ):
         self.wavs = deque(Path(w) for w in wavs or ())
         self.pronunciations = dict(pronunciations or {})
         self.from_files = bool(self.wavs)
         self.device = device
+        #: The voice profile the next listening uses; None for the wheel's model.
+        self.profile = Path(profile) if profile is not None else None
+        self._voices = Path(voices) if voices is not None else None
         self._recognizer: CommandRecognizer | None = None
         self._players: tuple = ()
+        # Held while listening (in a worker) and while the recognizer is replaced.
         self._lock = threading.Lock()
         self._stop = threading.Event()
+
+    @property
+    def voices(self) -> Path:
+        """Where voice profiles are kept."""
+        from facilitator.speech.enrol import voices_root
+
+        return self._voices if self._voices is not None else voices_root()
+
+    @property
+    def profile_name(self) -> str:
+        """The profile in use by name, or :data:`STANDARD` for the wheel's model."""
+        return self.profile.name if self.profile is not None else STANDARD
+
+    def profiles(self) -> list[str]:
+        """The names of the profiles that can be chosen."""
+        from facilitator.speech.enrol import profile_names
+
+        return profile_names(self.voices)
+
+    def use(
+        self,
+        profile: Path | None,
+        repertoire: Repertoire | None = None,
+        users: Sequence[UserObservation] = (),
+    ) -> None:
+        """Listen with ``profile`` (None: the wheel's model) from the next utterance on.
+
+        The profile is checked and, given the ``repertoire``, the recognizer is built with it
+        now, so that a profile that cannot be loaded is one error and the one in use stays.
+        It waits for a listening under way to end: call it from a worker thread.
+        """
+        from facilitator.speech.enrol import read_profile
+        from facilitator.speech.grammar import players_of
+        from facilitator.speech.recognizer import recognizer_for
+
+        if profile is not None:
+            read_profile(profile)
+        with self._lock:
+            if repertoire is not None:
+                players = players_of(users)
+                recognizer = recognizer_for(
+                    repertoire, players, voice=profile, pronunciations=self.pronunciations
+                )
+                self._recognizer, self._players = recognizer, players
+            else:
+                self._recognizer = None  # built with the profile on the next listening
+            self.profile = profile
 
     def stop(self) -> None:
         """Stop listening (from any thread); :meth:`listen` then hears nothing."""
@@ -74,12 +146,13 @@ class VoiceInput:
         from facilitator.speech.recognizer import recognizer_for
 
         players = players_of(users)
-        if self._recognizer is None or self._recognizer.repertoire != repertoire:
+        old = self._recognizer
+        if old is None or old.repertoire != repertoire or old.voice != self.profile:
             self._recognizer = recognizer_for(
-                repertoire, players, pronunciations=self.pronunciations
+                repertoire, players, voice=self.profile, pronunciations=self.pronunciations
             )
         elif players != self._players:
-            self._recognizer.set_players(players)
+            old.set_players(players)
         self._players = players
         return self._recognizer
 
@@ -139,6 +212,11 @@ def voice_input(
     *,
     device: int | str | None = None,
     pronunciations: Mapping[str, str] | None = None,
+    profile: Path | None = None,
+    voices: Path | None = None,
 ) -> VoiceInput:
-    """The app's voice input: the recordings given, else the microphone (checked on first use)."""
-    return VoiceInput(wavs, device=device, pronunciations=pronunciations)
+    """The app's voice input: the recordings given, else the microphone (checked on first use),
+    heard with the voice ``profile`` folder (None: the wheel's model)."""
+    return VoiceInput(
+        wavs, device=device, pronunciations=pronunciations, profile=profile, voices=voices
+    )

@@ -152,6 +152,7 @@ class DemonstrateScreen(GuidedTeaching, VoiceCommands, Screen[None]):
                 id="typed",
             )
             yield Static(id="voice")
+            yield Static(id="voice-profile")
         yield Footer(compact=True)
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
@@ -227,6 +228,7 @@ class DemonstrateScreen(GuidedTeaching, VoiceCommands, Screen[None]):
         # Once more when the screen knows its size: the panel's layout follows the size classes.
         self.call_after_refresh(self._refresh_view)
         self._update_proposal()
+        self.show_voice()
         if self.session.guidance.enabled and self.demo.steps:
             self._relearn()
 
@@ -450,6 +452,15 @@ class DemonstrateScreen(GuidedTeaching, VoiceCommands, Screen[None]):
     def describe_command(self, command: Command) -> str:
         """``command`` in staff words, with the player's name."""
         return describe(command, self.session.repertoire, self.demo.observation)
+
+    def show_voice(self) -> None:
+        """Show the voice profile the robot listens with ("voice: standard" for the model as
+        shipped) beside the listening indicator; nothing where there is no voice input."""
+        name = getattr(getattr(self.app, "voice", None), "profile_name", None)
+        label = self.query_one("#voice-profile", Static)
+        label.display = name is not None
+        if name is not None:
+            label.update(Content.styled(f"voice: {name}", "$foreground-muted"))
 
     def say(self, message: str, error: bool = False) -> None:
         """Show a message after the proposal until the next step; keep it in the history."""

@@ -105,7 +105,8 @@ class VoiceCommands(_Host):
         return self.flow
 
     def voice_flow_event(self, event) -> None:
-        """Act on what the confirmation flow says: ask, send, drop, or pass on a control word."""
+        """Act on what the confirmation flow says: ask about a command or a control word, send
+        it, drop it, or act on a control word confirmed (or typed)."""
         if event.kind == "proposed":
             caution = self.demo.caution(event.command)
             self.cautioned = event.command if caution is not None else None
@@ -125,6 +126,23 @@ class VoiceCommands(_Host):
                 ),
                 self._confirmed,
             )
+        elif event.kind == "asked":
+            from facilitator.speech.confirm import CONTROL_TITLES
+
+            self.app.push_screen(
+                ConfirmDialog(
+                    "Voice command",
+                    Content.assemble(
+                        "Heard ",
+                        (f"“{event.heard}”", "italic"),
+                        "\n→ ",
+                        (CONTROL_TITLES[event.control], "bold"),
+                    ),
+                    f"confidence {event.confidence:.0%} · do it? (Space: answer by voice)",
+                    speak=True,
+                ),
+                self._confirmed,
+            )
         elif event.kind == "accepted":
             self.give(event.command, confirmed=event.command == self.cautioned)
             self.cautioned = None
@@ -133,6 +151,8 @@ class VoiceCommands(_Host):
             actions.get(event.control, lambda: self.say(event.prompt))()
         elif event.kind == "dropped":
             self.say(f"Dropped: {self.describe_command(event.command)}")
+        elif event.kind == "declined":
+            self.say(event.prompt)
         else:  # not understood, nothing waiting
             self.say(event.prompt, error=True)
 
