@@ -48,13 +48,13 @@ def test_one_recording_with_several_commands_gives_a_line_each(tmp_path, capsys)
 
 
 def test_the_session_players_names_are_listened_for(tmp_path, capsys):
-    path = espeak(tmp_path, "go to siobhan")
+    path = espeak(tmp_path, "celebrate siobhan")
     code, lines, err = listen(
-        capsys, "bingo", "--names", "Siobhan,Bob", "--pronounce", "siobhan=SH IH V AO N",
+        capsys, "bingo", "--names", "Siobhan,Bob", "--pronounce", "siobhan=SH AH V AO N",
         "--wav", str(path),
     )  # fmt: skip
     assert code == 0, err
-    assert lines[0]["command"] == {"behavior": "navigate_to_user", "target": "p1"}
+    assert lines[0]["command"] == {"behavior": "celebrate", "target": "p1"}
 
 
 def test_silence_is_reported_not_printed(tmp_path, capsys):
