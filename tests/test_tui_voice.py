@@ -117,6 +117,7 @@ def test_spoken_commands_are_confirmed_before_they_are_sent(tmp_path):
                 assert len(demo.steps) == steps
             assert "Not done: Undo the last step" in app.session.messages.messages[-2].text
             assert app.session.messages.messages[-1].text.startswith("↶ undone: step 2")
+            assert "Not done" not in str(screen.query_one("#proposal").render())
 
             # No recording left: one line, and the keys keep working.
             await pilot.press("space")

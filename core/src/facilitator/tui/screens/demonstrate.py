@@ -372,6 +372,7 @@ class DemonstrateScreen(GuidedTeaching, VoiceCommands, Screen[None]):
             self.say(str(exc), error=True)
             return
         self.session.undo()
+        self._message = None  # what was said about the step undone no longer holds
         log = self.query_one("#log", StepLog)
         log.forget(step.index)
         said = self.describe_command(step.command)
