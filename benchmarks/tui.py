@@ -40,7 +40,7 @@ from facilitator.learning import learn
 from facilitator.plugins import default_host
 from facilitator.recording import load_trajectories
 from facilitator.tui.app import TeachingApp
-from facilitator.tui.scripted import KeyCount, give
+from facilitator.tui.scripted import play_game
 from facilitator.tui.session import StartOptions
 from facilitator.tui.widgets.room import RoomView
 from facilitator_bingo import instructed
@@ -151,25 +151,6 @@ def fully_correct(bingo, data: Path, teacher: ScriptedDemonstrator) -> tuple[boo
     return right == steps, system.tally.success_rate
 
 
-async def play_as(pilot, teacher: ScriptedDemonstrator, *, accept: bool) -> KeyCount:
-    """Play the current game to its end by keys, as ``teacher`` decides; what it took."""
-    app = pilot.app
-    count = KeyCount()
-    while not app.session.demonstration.done:
-        if accept:  # wait for the policy learned after the last step
-            await app.workers.wait_for_complete()
-            await pilot.pause()
-        command = teacher.right(app.session.demonstration.observation)
-        proposal = getattr(app.screen, "proposal", None)
-        keys = await give(pilot, command, accept=accept)
-        count.commands += 1
-        count.keys += len(keys)
-        if proposal is not None:
-            count.accepted += proposal.command == command
-            count.corrections += proposal.command != command
-    return count
-
-
 async def teach(seed: int, *, guided: bool, coverage: bool, joke_every: int = 15) -> Teaching:
     """Games by a scripted staff member until the learned policy does what they do."""
     bingo = default_host().activity("bingo")
@@ -184,7 +165,9 @@ async def teach(seed: int, *, guided: bool, coverage: bool, joke_every: int = 15
             )
             async with app.run_test(size=(80, 24)) as pilot:
                 await pilot.press("enter")
-                played = await play_as(pilot, teacher, accept=guided)
+                played = await play_game(
+                    pilot, accept=guided, wait_for_learning=guided, decide=teacher.right
+                )
                 await pilot.press("y")  # save the game when the app offers it
             result.games += 1
             result.commands += played.commands

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_fuzz import snapshot
 
 from facilitator.cli.common import player_limit, players
 from facilitator.cli.main import ArgumentParser, build_parser, main
@@ -58,23 +59,6 @@ def fails(capsys: pytest.CaptureFixture[str], argv: list[str], *needles: str) ->
     assert code == 2, err
     assert out == ""
     return one_line(err, *needles)
-
-
-def snapshot(folder: Path) -> dict[str, tuple[int, bytes | str | None]]:
-    """Every entry of ``folder`` (recursively): its type, and its bytes or link target."""
-    seen: dict[str, tuple[int, bytes | str | None]] = {}
-    for root, dirs, files in os.walk(folder):
-        for name in [*dirs, *files]:
-            path = Path(root) / name
-            mode = os.lstat(path).st_mode
-            if stat.S_ISLNK(mode):
-                content: bytes | str | None = os.readlink(path)
-            elif stat.S_ISREG(mode):
-                content = path.read_bytes()
-            else:
-                content = None
-            seen[str(path.relative_to(folder))] = (stat.S_IFMT(mode), content)
-    return seen
 
 
 def cli(*args: str, **kwargs) -> subprocess.CompletedProcess[str]:

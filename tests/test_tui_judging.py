@@ -37,7 +37,7 @@ from facilitator.tally import Demonstrated
 from facilitator.tui.app import TeachingApp
 from facilitator.tui.coverage import expected_behaviors, help_rows
 from facilitator.tui.guidance import propose
-from facilitator.tui.scripted import KeyCount, give
+from facilitator.tui.scripted import give, play_game
 from facilitator.tui.session import StartOptions
 from facilitator.tui.widgets.panel import GenericPanel, RuleReadings
 from facilitator.tui.widgets.steplog import StepLog
@@ -48,24 +48,6 @@ OTHER_RHYTHM = 20
 
 def run(coroutine):
     return asyncio.run(coroutine)
-
-
-async def play_as(pilot, teacher: ScriptedDemonstrator, *, accept: bool = True) -> KeyCount:
-    """Play the current game to its end by keys, ``teacher`` deciding every command."""
-    app = pilot.app
-    count = KeyCount()
-    while not app.session.demonstration.done:
-        await app.workers.wait_for_complete()
-        await pilot.pause()
-        command = teacher.right(app.session.demonstration.observation)
-        proposal = getattr(app.screen, "proposal", None)
-        keys = await give(pilot, command, accept=accept)
-        count.commands += 1
-        count.keys += len(keys)
-        if proposal is not None:
-            count.accepted += proposal.command == command
-            count.corrections += proposal.command != command
-    return count
 
 
 def other_teacher(bingo) -> ScriptedDemonstrator:
@@ -214,7 +196,7 @@ def test_a_teacher_with_another_joke_rhythm_sees_the_robot_do_what_they_did(tmp_
         app = new_app(tmp_path)
         async with app.run_test(size=(80, 24)) as pilot:
             await start(pilot)
-            await play_as(pilot, teacher, accept=False)
+            await play_game(pilot, accept=False, decide=teacher.right)
             await pilot.press("y", "f3", "l")
             await app.workers.wait_for_complete()
             await pilot.pause()
@@ -347,7 +329,7 @@ def test_the_rules_read_as_sentences_in_game_order(tmp_path, bingo):
         app = new_app(tmp_path)
         async with app.run_test(size=(120, 40)) as pilot:
             await start(pilot)
-            await play_as(pilot, ScriptedDemonstrator(bingo), accept=False)
+            await play_game(pilot, accept=False, decide=ScriptedDemonstrator(bingo).right)
             await pilot.press("y", "f3", "l")
             await app.workers.wait_for_complete()
             await pilot.pause()

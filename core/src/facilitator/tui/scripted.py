@@ -6,9 +6,10 @@ key and, for a behavior aimed at a player, the player's number. Tests and benchm
 to drive the teaching app through Textual's Pilot, exactly as key presses from a terminal.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
-from facilitator.models import Command
+from facilitator.models import Command, Observation
 
 
 @dataclass
@@ -42,17 +43,24 @@ async def give(pilot, command: Command, *, accept: bool = True) -> list[str]:
     return keys
 
 
-async def play_game(pilot, *, accept: bool = True, wait_for_learning: bool = True) -> KeyCount:
-    """Play the current game to its end with the instructed commands; what it took."""
+async def play_game(
+    pilot,
+    *,
+    accept: bool = True,
+    wait_for_learning: bool = True,
+    decide: Callable[[Observation], Command] | None = None,
+) -> KeyCount:
+    """Play the current game to its end with the instructed commands (or those ``decide``
+    chooses, as a teacher of another style would); what it took."""
     app = pilot.app
     session = app.session
+    decide = decide or session.activity.instructed
     count = KeyCount()
     while not session.demonstration.done:
         if wait_for_learning:
             await app.workers.wait_for_complete()
             await pilot.pause()
-        observation = session.demonstration.observation
-        command = session.activity.instructed(observation)
+        command = decide(session.demonstration.observation)
         proposal = getattr(app.screen, "proposal", None)
         keys = await give(pilot, command, accept=accept)
         count.commands += 1
