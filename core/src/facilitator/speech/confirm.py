@@ -188,7 +188,7 @@ class ConfirmationFlow:
 
     def _control(self, control: Control) -> FlowEvent:
         pending, asking = self.pending, self.asking
-        if control in ("yes", "no", "undo") and (pending is not None or asking is not None):
+        if control in ("yes", "no", "undo") and self._waiting:
             self.pending = self.asking = None
             if asking is not None:
                 if control == "yes":
