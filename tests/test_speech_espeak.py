@@ -9,6 +9,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import time
 import wave
 from pathlib import Path
 
@@ -143,15 +144,17 @@ def wav(path: Path) -> tuple[tuple[int, int, int], bytes]:
 
 def test_the_command_writes_the_same_wav_every_time(tmp_path):
     paths = [tmp_path / "one.wav", tmp_path / "two.wav"]
-    # A plain voice: variants such as en-us+f3 mix in breath noise drawn at random, so their
-    # samples differ from one process to the next (their length does not).
+    # A voice that breathes: its breath noise is drawn from a generator espeak-ng would seed
+    # with the clock's seconds, so without the engine's fixed seed two processes a second
+    # apart differ in most samples.
     for path in paths:
-        command = [sys.executable, "-m", "facilitator.espeak", "-v", "en-us", "-s", "170"]
+        command = [sys.executable, "-m", "facilitator.espeak", "-v", "en-029+f3", "-s", "170"]
         subprocess.run([*command, "-w", str(path), "--", "tell a joke"], check=True, timeout=30)
+        time.sleep(1.1)
     (form, first), (_, second) = wav(paths[0]), wav(paths[1])
     assert form == (1, 2, 22050)
     assert first == second  # a fresh process each: nothing said before changes the speech
-    samples, _ = espeak.synthesize("tell a joke", voice="en-us", rate=170, end_pause=True)
+    samples, _ = espeak.synthesize("tell a joke", voice="en-029+f3", rate=170, end_pause=True)
     assert abs(len(first) // 2 - len(samples)) < 0.02 * len(samples)
 
 

@@ -11,9 +11,11 @@ dictionary lacks). A bad voice or rate, or a library that cannot be loaded, is o
 :class:`~facilitator.errors.FacilitatorError` line.
 
 Speech depends a little on what the process said before: espeak-ng carries its pitch flutter
-and glottal cycle over from one utterance to the next, and no call resets them. Where the
-same text must give the same samples (test recordings, benchmark corpora), speak each in a
-fresh process, as espeak-ng's own command line does:
+and glottal cycle over from one utterance to the next, and no call resets them. Its breath
+noise (the voice variants that breathe, such as ``+f3``) comes from a generator it seeds with
+the clock; the engine seeds it with :data:`NOISE_SEED` instead. So where the same text must
+give the same samples (test recordings, benchmark corpora), speak each in a fresh process, as
+espeak-ng's own command line does:
 ``python -m facilitator.espeak -v en-us -s 150 -w out.wav "tell a joke"`` (see :func:`main`).
 """
 
@@ -39,6 +41,8 @@ if TYPE_CHECKING:
 
 #: The speaking rates espeak-ng supports, in words per minute.
 MIN_RATE, MAX_RATE = 80, 450
+#: The seed of espeak-ng's breath noise: a fresh process speaks a text the same way each time.
+NOISE_SEED = 1
 
 # From espeak-ng's speak_lib.h.
 _AUDIO_OUTPUT_SYNCHRONOUS = 2
@@ -96,6 +100,9 @@ class _Engine:
             raise FacilitatorError(f"espeak-ng: no voice data in {data}; {_REINSTALL}")
         #: Samples per second of everything synthesised.
         self.sample_rate = int(rate)
+        # espeak-ng seeds it from the clock when it starts, so without this a breathing voice
+        # sounds a little different in every process (and a test heard on it can flip).
+        self._lib.espeak_ng_SetRandSeed(NOISE_SEED)
         self._pcm = bytearray()
         self._cancelled: Callable[[], bool] | None = None
         # Kept on the instance: ctypes must not free the callback while the library holds it.
@@ -108,6 +115,8 @@ class _Engine:
         lib.espeak_Initialize.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_char_p, ctypes.c_int]
         lib.espeak_SetSynthCallback.argtypes = [_SynthCallback]
         lib.espeak_SetSynthCallback.restype = None
+        lib.espeak_ng_SetRandSeed.argtypes = [ctypes.c_long]
+        lib.espeak_ng_SetRandSeed.restype = ctypes.c_int
         lib.espeak_SetVoiceByName.argtypes = [ctypes.c_char_p]
         lib.espeak_GetCurrentVoice.restype = ctypes.POINTER(_VoiceInfo)
         lib.espeak_ListVoices.argtypes = [ctypes.c_void_p]
