@@ -54,6 +54,8 @@ from pathlib import Path
 
 import numpy as np
 
+from facilitator.jsonio import atomic_write_text
+
 sys.path.insert(0, str(Path(__file__).parent))
 import speech_corpus as corpus
 from speech_corpus import FIT_OUT_OF_GRAMMAR, OUT_OF_GRAMMAR, SOUNDS, Voice, sound
@@ -559,7 +561,6 @@ def fit(by_condition: dict) -> None:
     same corpus's confirmation flow, and write it into the package."""
     from sklearn.neural_network import MLPClassifier
 
-    from facilitator.jsonio import atomic_write_text
     from facilitator.speech import confidence
 
     rows, labels = [], []
@@ -667,6 +668,10 @@ def main() -> int:
         help="print the figures of the records a --records run wrote, without decoding",
     )  # fmt: skip
     parser.add_argument(
+        "--threshold", type=float, metavar="T",
+        help="with --report: the figures at confidence T instead of the model's threshold",
+    )  # fmt: skip
+    parser.add_argument(
         "--refit", type=Path, metavar="RECORDS",
         help="fit again from the records a --fit --records run wrote, without decoding",
     )  # fmt: skip
@@ -674,8 +679,11 @@ def main() -> int:
     if args.refit:
         fit(json.loads(args.refit.read_text()))
         return 0
+    if args.threshold is not None and not (args.report and 0 <= args.threshold <= 1):
+        print("speech benchmark: --threshold needs --report and a confidence from 0 to 1")
+        return 2
     if args.report:
-        report(json.loads(args.report.read_text()), args.json)
+        report(json.loads(args.report.read_text()), args.json, args.threshold)
         return 0
     from facilitator import espeak
     from facilitator.errors import FacilitatorError
@@ -697,7 +705,7 @@ def main() -> int:
         by_condition = decode_all(items, max(1, args.jobs), cache, conditions)
         took = time.perf_counter() - started
     if args.records:
-        args.records.write_text(json.dumps(by_condition) + "\n")
+        atomic_write_text(args.records, json.dumps(by_condition) + "\n")
     if args.fit:
         fit(by_condition)
         return 0
@@ -707,22 +715,24 @@ def main() -> int:
     return 0
 
 
-def report(by_condition: dict, json_path: Path | None) -> None:
-    """Print (and write to ``json_path``) the figures at the shipped model's threshold, every
-    result scored again by the shipped model (so a run's records serve after a refit)."""
+def report(by_condition: dict, json_path: Path | None, threshold: float | None = None) -> None:
+    """Print (and write to ``json_path``) the figures at the shipped model's threshold (or at
+    ``threshold``), every result scored again by the shipped model (so a run's records serve
+    after a refit)."""
     from facilitator.speech import confidence
 
     model = confidence.load_model()
     rescore(by_condition, model)
-    print(f"threshold: {model.threshold:.4f}")
+    chosen = model.threshold if threshold is None else threshold
+    print(f"threshold: {chosen:.4f}" + ("" if threshold is None else " (not the model's)"))
     summaries = {
-        "benchmark voices": summarize(by_condition, model.threshold, {"benchmark"}),
-        "held-out voices and recordings": summarize(by_condition, model.threshold, {"held-out"}),
+        "benchmark voices": summarize(by_condition, chosen, {"benchmark"}),
+        "held-out voices and recordings": summarize(by_condition, chosen, {"held-out"}),
     }
     for title, summary in summaries.items():
         print_summary(summary, title)
     if json_path:
-        json_path.write_text(json.dumps(summaries, indent=2) + "\n")
+        atomic_write_text(json_path, json.dumps(summaries, indent=2) + "\n")
 
 
 if __name__ == "__main__":
