@@ -147,10 +147,10 @@ def test_the_command_writes_the_same_wav_every_time(tmp_path):
     # A voice that breathes: its breath noise is drawn from a generator espeak-ng would seed
     # with the clock's seconds, so without the engine's fixed seed two processes a second
     # apart differ in most samples.
-    for path in paths:
+    for n, path in enumerate(paths):
+        time.sleep(1.1 if n else 0)
         command = [sys.executable, "-m", "facilitator.espeak", "-v", "en-029+f3", "-s", "170"]
         subprocess.run([*command, "-w", str(path), "--", "tell a joke"], check=True, timeout=30)
-        time.sleep(1.1)
     (form, first), (_, second) = wav(paths[0]), wav(paths[1])
     assert form == (1, 2, 22050)
     assert first == second  # a fresh process each: nothing said before changes the speech
