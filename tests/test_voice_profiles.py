@@ -12,7 +12,9 @@ the app is driven by Textual's Pilot with the recordings as its voice input.
 """
 
 import asyncio
+import contextlib
 import json
+import os
 import struct
 import subprocess
 import sys
@@ -192,6 +194,34 @@ def test_a_broken_profile_is_one_line_saying_to_enroll_again(
                  "--voices", str(voices)])  # fmt: skip
     err = one_line_error(capsys, code)
     assert said in err and "enroll again" in err and str(folder) in err
+
+
+@pytest.mark.parametrize("kind", ["pipe", "folder"])
+def test_a_transform_that_is_not_a_file_is_one_line_and_no_hang(capsys, tmp_path, recordings, kind):
+    voices = tmp_path / "voices"
+    folder = make_profile(voices, "ann")
+    (folder / "mllr_matrix").unlink()
+    pipe = folder / "mllr_matrix"
+    if kind == "pipe":
+        os.mkfifo(pipe)  # nobody writes to it: a reader would block for ever
+    else:
+        pipe.mkdir()
+    # Should the pipe be opened after all, a writer comes and goes after 20 s, so that the
+    # reader sees an empty file and the test fails rather than hangs.
+    release = threading.Timer(20.0, _open_and_close, (pipe,))
+    release.start()
+    try:
+        code = main(["listen", "bingo", "--wav", str(recordings[0]), "--voice", "ann",
+                     "--voices", str(voices)])  # fmt: skip
+    finally:
+        release.cancel()
+    err = one_line_error(capsys, code)
+    assert "mllr_matrix is missing" in err and "enroll again" in err
+
+
+def _open_and_close(pipe: Path) -> None:
+    with contextlib.suppress(OSError):  # no reader waits on it (ENXIO), or it is a folder
+        os.close(os.open(pipe, os.O_WRONLY | os.O_NONBLOCK))
 
 
 def test_voices_without_a_voice_is_one_line(capsys, tmp_path, recordings):

@@ -231,7 +231,9 @@ def read_profile(folder: Path) -> Profile:
     except DataFileError as exc:  # read as every file is, in one line; then what to do
         raise DataFileError(f"{exc}; {again}") from None
     needed = folder / ("model" if profile.method == "map" else "mllr_matrix")
-    if not needed.exists():
+    # A transform is a file, an adapted model a folder; anything else (a pipe would block the
+    # read) is as good as missing.
+    if not (needed.is_dir() if profile.method == "map" else needed.is_file()):
         raise DataFileError(f"{folder}: the profile's {needed.name} is missing; {again}")
     if profile.method == "mllr":
         _check_transform(needed, again)

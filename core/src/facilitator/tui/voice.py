@@ -45,12 +45,6 @@ class NoMicrophone(FacilitatorError):
 STANDARD = "standard"
 
 
-# --- voice profiles ----------------------------------------------------------------------------
-
-
-# --- listening ---------------------------------------------------------------------------------
-
-
 class VoiceInput:
     """Hears one command at a time, from the microphone or from ``wavs`` in turn.
 
