@@ -38,7 +38,9 @@ costs saying it again.
   last 10 ms frame within 30 dB of the loudest) to the result.
 
 Usage: python benchmarks/speech.py [--quick] [--jobs N] [--cache DIR] [--json FILE]
-       [--fit [--records FILE]] [--refit FILE]
+       [--records FILE] [--fit]
+       python benchmarks/speech.py --report RECORDS [--threshold T] [--json FILE]
+       python benchmarks/speech.py --refit RECORDS
 """
 
 import argparse
@@ -400,7 +402,8 @@ def rescore(by_condition: dict, model) -> None:
 
 def repeats(records: list[dict]) -> dict[int, dict]:
     """For each command recording (by ``id``), the same sentence by the same voice at its
-    next rate: what a staff member says when a command is not understood the first time."""
+    next rate (after the fastest, the slowest): what a staff member says when a command is
+    not understood the first time."""
     same: dict[tuple, list[dict]] = {}
     for r in records:
         if r["kind"] == "command":
@@ -408,9 +411,8 @@ def repeats(records: list[dict]) -> dict[int, dict]:
     partner = {}
     for group in same.values():
         group.sort(key=lambda r: r.get("rate", 0))
-        for n, r in enumerate(group):
-            if len(group) > 1:
-                partner[id(r)] = group[(n + 1) % len(group)]
+        if len(group) > 1:
+            partner.update((id(r), group[(n + 1) % len(group)]) for n, r in enumerate(group))
     return partner
 
 
